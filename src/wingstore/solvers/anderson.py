@@ -18,31 +18,43 @@ class Anderson:
     by a constant factor per iteration. Mutable, and meant to live for one
     nonlinear solve only (nothing is carried across time steps, so checkpoints
     stay bit-identical).
+
+    The least-squares problem is solved through its ``(m, m)`` normal equations,
+    ``m <= depth``, with the pseudo-inverse of the Gram matrix (eigenvalues below
+    ``1e-12`` of the largest dropped, for a rank-deficient history); the
+    differences are kept in ``(m, n)`` arrays updated in place.
     """
 
     def __init__(self, depth: int) -> None:
         self.depth = depth
         self.x_prev: np.ndarray | None = None
         self.f_prev: np.ndarray | None = None
-        self.dx: list[np.ndarray] = []
-        self.df: list[np.ndarray] = []
+        self._dx: np.ndarray | None = None  # (depth, n) ring of iterate differences
+        self._df: np.ndarray | None = None  # (depth, n) ring of update differences
+        self._m = 0  # stored pairs
+        self._next = 0  # ring slot of the next pair
 
     def update(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
         """The step to take from ``x`` given the plain update ``f``."""
         if self.depth <= 0:
             return f
         if self.x_prev is not None:
-            self.dx.append(x - self.x_prev)
-            self.df.append(f - self.f_prev)
-            if len(self.dx) > self.depth:
-                self.dx.pop(0)
-                self.df.pop(0)
+            if self._dx is None:
+                self._dx = np.empty((self.depth, x.size))
+                self._df = np.empty((self.depth, x.size))
+            k = self._next
+            np.subtract(x, self.x_prev, out=self._dx[k])
+            np.subtract(f, self.f_prev, out=self._df[k])
+            self._next = (k + 1) % self.depth
+            self._m = min(self._m + 1, self.depth)
         self.x_prev, self.f_prev = x, f
-        if not self.df:
+        if self._m == 0:
             return f
-        dF = np.column_stack(self.df)
-        # least squares by the normal equations of the (n, <= depth) matrix, with a
-        # pseudo-inverse for a rank-deficient history (a 3 x 3 problem, not an n-row QR)
-        gram = dF.T @ dF
-        gamma = np.linalg.pinv(gram, rcond=1e-12, hermitian=True) @ (dF.T @ f)
-        return f - (np.column_stack(self.dx) + dF) @ gamma
+        dF = self._df[: self._m]
+        dX = self._dx[: self._m]
+        w, V = np.linalg.eigh(dF @ dF.T)
+        keep = w > 1e-12 * max(float(w[-1]), 0.0)
+        if not np.any(keep):
+            return f
+        gamma = V[:, keep] @ ((V[:, keep].T @ (dF @ f)) / w[keep])
+        return f - gamma @ (dX + dF)
