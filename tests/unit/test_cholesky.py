@@ -1,0 +1,234 @@
+"""Supernodal sparse Cholesky (wingstore.solvers.cholesky).
+
+Reference: the factorisation ``P A P^T = L L^T`` of a symmetric positive definite
+matrix exists and is unique (Golub & Van Loan, *Matrix Computations*, 4th ed. 2013,
+Thm. 4.2.7) and Cholesky is backward stable: the computed solution has a residual
+``||A x - b|| <= c n u ||A|| ||x||`` (Higham, *Accuracy and Stability of Numerical
+Algorithms*, 2nd ed. 2002, Thm. 10.4), u = 1.1e-16. The tests check the
+normwise backward error against ``1e-13`` (a few hundred ``u``; our n <= 500 except
+the structural matrix) and the forward error against the dense LAPACK solution
+within ``cond(A) * 1e-13``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from wingstore.errors import SolverError
+from wingstore.solvers.cholesky import (
+    NotPositiveDefinite,
+    Relaxation,
+    analyse,
+    cholesky,
+    factor,
+    solve,
+)
+
+
+def _backward_error(a, x, b) -> float:
+    r = a @ x - b
+    return float(np.linalg.norm(r) / (sp.linalg.norm(a, 1) * np.linalg.norm(x) + np.linalg.norm(b)))
+
+
+def _grid_blocks(nx: int, ny: int, seed: int) -> sp.csc_matrix:
+    """2-D grid Laplacian (5-point, Dirichlet) with a random SPD 6x6 block per node
+    coupling: ``kron(L2, S) + kron(I, D)``, SPD as a Kronecker product of SPD
+    factors plus an SPD block diagonal (Horn & Johnson, Topics, Thm. 4.2.12)."""
+    rng = np.random.default_rng(seed)
+
+    def lap1(k):
+        return sp.diags([-np.ones(k - 1), 2 * np.ones(k), -np.ones(k - 1)], [-1, 0, 1])
+
+    l2 = sp.kron(lap1(nx), sp.eye(ny)) + sp.kron(sp.eye(nx), lap1(ny))
+    g = rng.standard_normal((6, 6))
+    s = g @ g.T + 6 * np.eye(6)
+    d = np.diag(rng.uniform(0.5, 2.0, 6))
+    return (sp.kron(l2, s) + sp.kron(sp.eye(nx * ny), d)).tocsc()
+
+
+def _random_spd(n: int, density: float, seed: int) -> sp.csc_matrix:
+    """``R R^T + D`` with a random sparse ``R`` (SPD; a random sparsity pattern)."""
+    rng = np.random.default_rng(seed)
+    r = sp.random(n, n, density=density, random_state=seed, format="csc")
+    return (r @ r.T + sp.diags(rng.uniform(0.1, 1.0, n))).tocsc()
+
+
+def _cases():
+    blocks = [_random_spd(40, 0.08, 3), _random_spd(25, 0.1, 4), _grid_blocks(3, 4, 5)]
+    rng = np.random.default_rng(7)
+    g = rng.standard_normal((30, 30))
+    return {
+        "grid_6x6_blocks": _grid_blocks(9, 11, 1),
+        "random_pattern": _random_spd(300, 0.01, 2),
+        "disconnected": sp.block_diag(blocks, format="csc"),
+        "n1": sp.csc_matrix(np.array([[2.5]])),
+        "dense": sp.csc_matrix(g @ g.T + 30 * np.eye(30)),
+        "diagonal": sp.diags(np.linspace(1.0, 3.0, 17)).tocsc(),
+        "tridiagonal": sp.diags(
+            [-np.ones(49), 2.1 * np.ones(50), -np.ones(49)], [-1, 0, 1]
+        ).tocsc(),
+    }
+
+
+@pytest.mark.parametrize("name", list(_cases()))
+def test_solve_matches_dense(name):
+    """Solutions agree with LAPACK's dense Cholesky (scipy.linalg.cho_factor/cho_solve):
+    backward error <= 1e-13, forward difference <= cond(A) * 1e-13 (Higham 2002, Thm 10.4),
+    for several patterns: a 2-D grid with 6x6 node blocks, a random pattern,
+    disconnected components, n = 1, dense, diagonal, tridiagonal; one and three
+    right-hand sides."""
+    a = _cases()[name]
+    n = a.shape[0]
+    dense = a.toarray()
+    cond = np.linalg.cond(dense)
+    rng = np.random.default_rng(11)
+    fac = cholesky(a)
+    for b in (rng.standard_normal(n), rng.standard_normal((n, 3))):
+        x = solve(fac, b)
+        assert x.shape == b.shape
+        ref = sla.cho_solve(sla.cho_factor(dense), b)
+        assert _backward_error(a, x, b) <= 1e-13
+        assert np.linalg.norm(x - ref) <= cond * 1e-13 * np.linalg.norm(ref)
+
+
+@pytest.mark.parametrize("name", ["grid_6x6_blocks", "random_pattern", "disconnected", "dense"])
+def test_factor_reproduces_matrix(name):
+    """``L L^T = A[p][:, p]`` to 1e-14 relative (max entry), ``L`` lower triangular with
+    a positive diagonal equal to that of LAPACK's dense Cholesky of ``A[p][:, p]``
+    (uniqueness of the Cholesky factor, Golub & Van Loan 2013, Thm 4.2.7)."""
+    a = _cases()[name]
+    fac = cholesky(a)
+    p = fac.symbolic.perm
+    lo = fac.to_sparse()
+    ap = a[p][:, p].toarray()
+    assert sp.triu(lo, 1).nnz == 0 or abs(sp.triu(lo, 1)).max() == 0.0
+    np.testing.assert_allclose((lo @ lo.T).toarray(), ap, rtol=0, atol=1e-14 * abs(ap).max())
+    ref = np.linalg.cholesky(ap)
+    np.testing.assert_allclose(lo.toarray(), ref, rtol=0, atol=1e-12 * abs(ref).max())
+
+
+def test_refactor_same_symbolic():
+    """New values on the same pattern: the numeric factorisation on the old symbolic
+    analysis gives the same solution as a fresh analysis (to 1e-12 relative), and the
+    symbolic analysis of the pattern with a given ordering is independent of the values."""
+    a = _grid_blocks(8, 8, 2)
+    sym = analyse(a)
+    rng = np.random.default_rng(3)
+    a2 = a.copy()
+    a2.data = a2.data * (1.0 + 0.1 * rng.random(a2.nnz))
+    a2 = ((a2 + a2.T) * 0.5 + 20.0 * sp.eye(a.shape[0])).tocsc()
+    a2.sort_indices()
+    assert sym.matches(a2)
+    b = rng.standard_normal(a.shape[0])
+    x_old = solve(factor(sym, a2.data), b)
+    x_new = solve(cholesky(a2), b)
+    np.testing.assert_allclose(x_old, x_new, rtol=1e-12, atol=0)
+    sym2 = analyse(a2, ordering=sym.perm)
+    assert np.array_equal(sym2.perm, sym.perm) and np.array_equal(sym2.rows, sym.rows)
+    assert np.array_equal(sym2.amap_dst, sym.amap_dst)
+
+
+def test_one_triangle_input():
+    """A matrix given by its upper (or lower) triangle only is read as the symmetric
+    matrix: same solution as the full storage (to 1e-13)."""
+    a = _random_spd(120, 0.03, 9)
+    b = np.random.default_rng(1).standard_normal(120)
+    x = solve(cholesky(a), b)
+    for tri in (sp.triu(a, format="csc"), sp.tril(a, format="csc")):
+        sym = analyse(tri, ordering=cholesky(a).symbolic.perm)
+        tri.sort_indices()
+        x_t = solve(factor(sym, tri.data), b)
+        np.testing.assert_allclose(x_t, x, rtol=1e-13, atol=0)
+        assert not sym.is_symmetric(tri.data)
+
+
+def test_symmetry_and_pattern_checks():
+    """``is_symmetric`` is exact (one entry changed by one ulp is detected) and
+    ``matches`` compares the pattern."""
+    a = _grid_blocks(4, 5, 3)
+    a.sort_indices()
+    sym = analyse(a)
+    assert sym.is_symmetric(a.data)
+    data = a.data.copy()
+    k = np.flatnonzero(a.indices != np.repeat(np.arange(a.shape[0]), np.diff(a.indptr)))[5]
+    data[k] = np.nextafter(data[k], np.inf)
+    assert not sym.is_symmetric(data)
+    assert sym.matches(a)
+    assert not sym.matches(_grid_blocks(4, 6, 3))
+
+
+def test_not_positive_definite_raises():
+    """An indefinite or singular matrix raises NotPositiveDefinite (a SolverError), not a
+    silent NaN: a shifted Laplacian with one negative eigenvalue, a semi-definite
+    matrix, a NaN entry."""
+    a = _grid_blocks(5, 5, 4)
+    lam_min = np.linalg.eigvalsh(a.toarray())[0]
+    indefinite = (a - 1.5 * lam_min * sp.eye(a.shape[0])).tocsc()
+    sym = analyse(a)
+    indefinite.sort_indices()
+    with pytest.raises(NotPositiveDefinite):
+        factor(sym, indefinite.data)
+    with pytest.raises(SolverError):
+        cholesky(-a)
+    g = sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))  # singular PSD
+    with pytest.raises(NotPositiveDefinite):
+        factor(analyse(g, ordering=np.array([0, 1])), g.data)
+    data = a.data.copy()
+    data[0] = np.nan
+    with pytest.raises(NotPositiveDefinite):
+        factor(sym, data)
+
+
+def test_fill_not_larger_than_superlu():
+    """Fill: the structural non-zeros of ``L`` from the elimination tree (column counts)
+    equal those of SuperLU's ``L`` for the same ordering (Davis 2006, §4: the Cholesky
+    pattern is that of the symmetric LU with diagonal pivots); without amalgamation the
+    supernodes store exactly that; with the default relaxation the explicit zeros
+    stay below 10 % on the finite-element-like grid with 6x6 node blocks (on a random
+    pattern, whose fundamental supernodes are single columns, CHOLMOD's rule merges
+    more)."""
+    for a, relaxed_limit in ((_grid_blocks(10, 10, 6), 1.10), (_random_spd(300, 0.01, 2), 1.5)):
+        sym = analyse(a)
+        p = sym.perm
+        lu = spla.splu(
+            a[p][:, p].tocsc(),
+            permc_spec="NATURAL",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+        assert sym.nnz_l <= lu.L.nnz
+        assert sym.nnz_stored <= relaxed_limit * sym.nnz_l
+        exact = analyse(a, ordering=p, relaxation=Relaxation(0, 0, 0, 0.0, 0.0, 0.0))
+        assert exact.nnz_stored == exact.nnz_l == sym.nnz_l
+        x = solve(factor(exact, a.data), np.ones(a.shape[0]))
+        assert _backward_error(a, x, np.ones(a.shape[0])) <= 1e-13
+
+
+def test_structural_matrix():
+    """The deformed structural effective matrix ``4/dt^2 M + 2/dt C + K_t(q)`` of the
+    default case (first mode at 2 cm tip deflection, dt = 1 ms, as in
+    benchmarks/bench_structure.py): relative residual <= 1e-10, and the solution agrees
+    with SuperLU's to 1e-9 relative."""
+    from wingstore.case import Case
+    from wingstore.structure.model import build_structure, dynamic_problem, natural_modes
+
+    model = build_structure(Case())
+    phi = natural_modes(model, 1).shapes[:, 0]
+    q = phi * 0.02 / np.abs(model.expand(phi)[model.wing_nodes, 2]).max()
+    prob = dynamic_problem(model)
+    dt = 1e-3
+    _, k = model.internal(q)
+    a = (model.mass * (4 / dt**2) + prob.damping * (2 / dt) + k).tocsc()
+    fac = cholesky(a)
+    rng = np.random.default_rng(0)
+    b = rng.standard_normal((a.shape[0], 2))
+    x = solve(fac, b)
+    assert np.linalg.norm(a @ x - b) <= 1e-10 * np.linalg.norm(b)
+    x1 = solve(fac, b[:, 0])
+    assert np.linalg.norm(x1 - x[:, 0]) <= 1e-12 * np.linalg.norm(x1)
+    ref = spla.splu(a).solve(b[:, 0])
+    assert np.linalg.norm(x1 - ref) <= 1e-9 * np.linalg.norm(ref)
