@@ -1,0 +1,146 @@
+"""Sparse Cholesky (wingstore.solvers.cholesky) against SuperLU on the structural matrix.
+
+The matrix: the effective matrix of the implicit structural step,
+``4/dt^2 M + 2/dt C + K_t(q)`` with ``dt = 1 ms``, at a deformed state (first
+bending mode at a 2 cm tip deflection), as in ``benchmarks/bench_structure.py``:
+n = 4267, 218 k stored entries.
+
+Prints, for the supernodal Cholesky and for SuperLU (``splu``, MMD_AT_PLUS_A,
+symmetric mode, as ``solvers._linalg.factorize`` used it): the symbolic
+analysis, the numeric factorisation, the solve (isolated, and interleaved with
+a ``model.internal(q)`` call as in a time loop, where the factor is evicted
+from the cache between solves), the fill and the flop count, with the targets
+factor <= 8 ms, solve <= 0.4 ms.
+
+Run: ``.venv/bin/python benchmarks/bench_cholesky.py`` (one thread).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+import scipy.sparse.linalg as spla  # noqa: E402
+
+from wingstore.case import Case  # noqa: E402
+from wingstore.solvers.cholesky import analyse, factor, solve  # noqa: E402
+from wingstore.structure.model import (  # noqa: E402
+    build_structure,
+    dynamic_problem,
+    natural_modes,
+)
+
+
+def _best(fn, repeat: int = 15, number: int = 3) -> float:
+    fn()
+    best = np.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t) / number)
+    return best
+
+
+def _interleaved(solve_fn, other, repeat: int = 30) -> float:
+    """Best time of ``solve_fn`` when each call follows a call of ``other``."""
+    best = np.inf
+    for _ in range(repeat):
+        other()
+        t = time.perf_counter()
+        solve_fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def _line(name: str, value: float, target: float | None = None) -> None:
+    if target is None:
+        print(f"       {name:<52s} {value * 1e3:9.3f} ms")
+        return
+    ok = "OK  " if value <= target else "SLOW"
+    print(f"  {ok} {name:<52s} {value * 1e3:9.3f} ms   (target <= {target * 1e3:g} ms)")
+
+
+def main() -> None:
+    model = build_structure(Case())
+    phi = natural_modes(model, 1).shapes[:, 0]
+    q = phi * 0.02 / np.abs(model.expand(phi)[model.wing_nodes, 2]).max()
+    prob = dynamic_problem(model)
+    dt = 1e-3
+    _, k = model.internal(q)
+    a = (model.mass * (4 / dt**2) + prob.damping * (2 / dt) + k).tocsc()
+    a.sort_indices()
+    n = a.shape[0]
+    b = np.random.default_rng(0).standard_normal(n)
+    b_many = np.random.default_rng(1).standard_normal((n, 64))
+    print(f"structural effective matrix: n = {n}, {a.nnz} stored entries")
+
+    def in_loop():
+        model.internal(q)
+
+    print("supernodal Cholesky (wingstore.solvers.cholesky)")
+    t_an = _best(lambda: analyse(a), repeat=5, number=1)
+    sym = analyse(a)
+    _line("symbolic analysis (ordering included, once per pattern)", t_an)
+    t_an_o = _best(lambda: analyse(a, ordering=sym.perm), repeat=5, number=1)
+    _line("symbolic analysis with a given ordering", t_an_o)
+    t_f = _best(lambda: factor(sym, a.data))
+    fac = factor(sym, a.data)
+    _line("numeric factorisation", t_f, 8e-3)
+    t_s = _best(lambda: solve(fac, b), repeat=30, number=5)
+    _line("solve, one right-hand side (isolated)", t_s, 0.4e-3)
+    t_si = _interleaved(lambda: solve(fac, b), in_loop)
+    _line("solve, after a model.internal(q) call (in-loop)", t_si, 0.4e-3)
+    t_sm = _best(lambda: solve(fac, b_many), repeat=5, number=1)
+    _line("solve, 64 right-hand sides", t_sm)
+    t_sym = _best(lambda: sym.is_symmetric(a.data), repeat=10, number=5)
+    _line("exact symmetry test of the data", t_sym)
+    res = np.linalg.norm(a @ solve(fac, b) - b) / np.linalg.norm(b)
+    ncols = np.diff(sym.first)
+    print(
+        f"       nnz(L) = {sym.nnz_l}, stored {sym.nnz_stored} ({sym.n_super} supernodes, "
+        f"widths {ncols.min()}..{ncols.max()}), flops sum c_j^2 = {sym.flops / 1e6:.1f} M, "
+        f"residual {res:.1e}"
+    )
+
+    print("SuperLU (splu, MMD_AT_PLUS_A, symmetric mode)")
+
+    def lu_fn():
+        return spla.splu(
+            a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+        )
+
+    t_lu = _best(lu_fn, repeat=5, number=1)
+    lu = lu_fn()
+    _line("factorisation (ordering included)", t_lu)
+    p = np.argsort(lu.perm_c)
+    ap = a[p][:, p].tocsc()
+
+    def lu_ordered():
+        return spla.splu(
+            ap, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+        )
+
+    t_luo = _best(lu_ordered, repeat=5, number=1)
+    _line("factorisation with the ordering given (like=)", t_luo)
+    t_lus = _best(lambda: lu.solve(b), repeat=30, number=5)
+    _line("solve, one right-hand side (isolated)", t_lus)
+    t_lusi = _interleaved(lambda: lu.solve(b), in_loop)
+    _line("solve, after a model.internal(q) call (in-loop)", t_lusi)
+    print(f"       nnz(L) = {lu.L.nnz}, nnz(L + U) = {lu.L.nnz + lu.U.nnz}")
+    print(
+        f"speed-up: factorisation {t_luo / t_f:.1f}x (given ordering), "
+        f"in-loop solve {t_lusi / t_si:.1f}x"
+    )
+    print(f"load average {os.getloadavg()} (figures unreliable when > 1 on 2 cores)")
+
+
+if __name__ == "__main__":
+    main()
