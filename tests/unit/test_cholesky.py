@@ -47,14 +47,20 @@ def _grid_blocks(nx: int, ny: int, seed: int) -> sp.csc_matrix:
     g = rng.standard_normal((6, 6))
     s = g @ g.T + 6 * np.eye(6)
     d = np.diag(rng.uniform(0.5, 2.0, 6))
-    return (sp.kron(l2, s) + sp.kron(sp.eye(nx * ny), d)).tocsc()
+    a = (sp.kron(l2, s) + sp.kron(sp.eye(nx * ny), d)).tocsc()
+    a.sum_duplicates()
+    a.sort_indices()
+    return a
 
 
 def _random_spd(n: int, density: float, seed: int) -> sp.csc_matrix:
     """``R R^T + D`` with a random sparse ``R`` (SPD; a random sparsity pattern)."""
     rng = np.random.default_rng(seed)
     r = sp.random(n, n, density=density, random_state=seed, format="csc")
-    return (r @ r.T + sp.diags(rng.uniform(0.1, 1.0, n))).tocsc()
+    a = (r @ r.T + sp.diags(rng.uniform(0.1, 1.0, n))).tocsc()
+    a.sum_duplicates()
+    a.sort_indices()
+    return a
 
 
 def _cases():

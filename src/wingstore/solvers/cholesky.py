@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import ctypes
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 import scipy.sparse as sp
@@ -403,30 +404,130 @@ def _super_rows(
 
 
 @njit(cache=True)
+def _transpose(
+    n: int, indptr: np.ndarray, indices: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pattern of ``A^T`` (sorted columns, by a counting sort) and the position in ``A``
+    of each of its entries."""
+    tp = np.zeros(n + 1, np.int64)
+    for k in range(indices.size):
+        tp[indices[k] + 1] += 1
+    for j in range(n):
+        tp[j + 1] += tp[j]
+    fill = tp[:n].copy()
+    ti = np.empty(indices.size, np.int64)
+    ts = np.empty(indices.size, np.int64)
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            i = indices[k]
+            ti[fill[i]] = j
+            ts[fill[i]] = k
+            fill[i] += 1
+    return tp, ti, ts
+
+
+@njit(cache=True)
+def _transpose_positions(n: int, indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """``tperm[k]``: position of the transposed entry ``(j, i)`` of entry ``k = (i, j)``
+    in a canonical CSC pattern, ``-1`` if absent (merge of column ``j`` of ``A`` and of
+    ``A^T``)."""
+    tp, ti, ts = _transpose(n, indptr, indices)
+    tperm = np.full(indices.size, -1, np.int64)
+    for j in range(n):
+        q = tp[j]
+        qe = tp[j + 1]
+        for k in range(indptr[j], indptr[j + 1]):
+            i = indices[k]
+            while q < qe and ti[q] < i:
+                q += 1
+            if q < qe and ti[q] == i:
+                tperm[k] = ts[q]
+    return tperm
+
+
+@njit(cache=True)
+def _permuted_upper(
+    n: int, indptr: np.ndarray, indices: np.ndarray, pinv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Strict upper triangle of the symmetric pattern ``P (A + A^T) P^T``: column ``c``
+    lists rows ``r < c`` (unsorted, possibly repeated; enough for the elimination tree
+    and the row subtrees)."""
+    cnt = np.zeros(n + 1, np.int64)
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            a = pinv[indices[k]]
+            b = pinv[j]
+            if a != b:
+                cnt[max(a, b) + 1] += 1
+    for j in range(n):
+        cnt[j + 1] += cnt[j]
+    fill = cnt[:n].copy()
+    ri = np.empty(cnt[n], np.int64)
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            a = pinv[indices[k]]
+            b = pinv[j]
+            if a != b:
+                c = max(a, b)
+                ri[fill[c]] = min(a, b)
+                fill[c] += 1
+    return cnt, ri
+
+
+@njit(cache=True)
+def _permuted_lower(
+    n: int, indptr: np.ndarray, indices: np.ndarray, pinv: np.ndarray, tperm: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The entries of ``P A P^T`` read for the factor, by columns of its lower triangle:
+    ``(row, source position)`` of the lower entry of each stored pair ``(i, j), (j, i)``
+    and of each entry stored without its transpose (one-triangle storage), diagonal
+    included."""
+    cnt = np.zeros(n + 1, np.int64)
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            r = pinv[indices[k]]
+            c = pinv[j]
+            if r >= c or tperm[k] < 0:
+                cnt[min(r, c) + 1] += 1
+    for j in range(n):
+        cnt[j + 1] += cnt[j]
+    fill = cnt[:n].copy()
+    ri = np.empty(cnt[n], np.int64)
+    src = np.empty(cnt[n], np.int64)
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            r = pinv[indices[k]]
+            c = pinv[j]
+            if r >= c or tperm[k] < 0:
+                col = min(r, c)
+                ri[fill[col]] = max(r, c)
+                src[fill[col]] = k
+                fill[col] += 1
+    return cnt, ri, src
+
+
+@njit(cache=True)
 def _scatter_map(
-    r: np.ndarray,
-    c: np.ndarray,
     first: np.ndarray,
     rptr: np.ndarray,
     rows: np.ndarray,
     xptr: np.ndarray,
-    col_super: np.ndarray,
+    lcp: np.ndarray,
+    lri: np.ndarray,
+    n: int,
 ) -> np.ndarray:
-    """Position in the factor's value array of each lower-triangle entry ``(r, c)``."""
-    n = col_super.size
+    """Position in the factor's value array of each lower entry ``(lri[p], column)``."""
     nsup = first.size - 1
     pos = np.full(n, -1, np.int64)
-    order = np.argsort(c, kind="mergesort")
-    dst = np.empty(r.size, np.int64)
-    k = 0
+    dst = np.empty(lri.size, np.int64)
     for s in range(nsup):
         m = rptr[s + 1] - rptr[s]
         for p in range(rptr[s], rptr[s + 1]):
             pos[rows[p]] = p - rptr[s]
-        while k < order.size and col_super[c[order[k]]] == s:
-            e = order[k]
-            dst[e] = xptr[s] + (c[e] - first[s]) * m + pos[r[e]]
-            k += 1
+        for c in range(first[s], first[s + 1]):
+            base = xptr[s] + (c - first[s]) * m
+            for p in range(lcp[c], lcp[c + 1]):
+                dst[p] = base + pos[lri[p]]
     return dst
 
 
@@ -439,31 +540,271 @@ def _is_symmetric(tperm: np.ndarray, data: np.ndarray) -> bool:
     return True
 
 
-def _transpose_permutation(csc: sp.csc_matrix) -> IntArray:
-    """``tperm`` with ``data[tperm]`` the data of the transpose in the same pattern
-    (``-1`` for entries whose transpose is not in the pattern)."""
+# --------------------------------------------------------------------------- ordering
+
+
+class Ordering(Enum):
+    """Fill-reducing orderings.
+
+    ``MINIMUM_DEGREE``: our multiple minimum degree (:func:`minimum_degree`), a few ms;
+    ``SUPERLU_MMD``: SuperLU's multiple minimum degree of ``A^T + A`` (Liu 1985, as
+    ``splu(permc_spec="MMD_AT_PLUS_A")`` computes it), at the price of one SuperLU
+    factorisation. On the structural effective matrix of the default case (n = 4267)
+    SuperLU's gives 460 k entries in ``L`` and 72 M flops, ours 486 k and 82 M
+    (benchmarks/bench_cholesky.py).
+    """
+
+    MINIMUM_DEGREE = "minimum_degree"
+    SUPERLU_MMD = "superlu_mmd"
+
+
+@njit(cache=True)
+def _closed_pattern(
+    n: int, indptr: np.ndarray, indices: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted pattern of ``A + A^T + I`` (column ``j`` lists its rows, ``j`` included):
+    merge of the sorted columns of ``A``, ``A^T`` and the diagonal."""
+    tp, ti, _ = _transpose(n, indptr, indices)
+    cp = np.zeros(n + 1, np.int64)
+    ri = np.empty(2 * indices.size + n, np.int64)
+    k = 0
+    for j in range(n):
+        a = indptr[j]
+        ae = indptr[j + 1]
+        b = tp[j]
+        be = tp[j + 1]
+        diag = False
+        while a < ae or b < be or not diag:
+            big = n + 1
+            x = indices[a] if a < ae else big
+            y = ti[b] if b < be else big
+            z = j if not diag else big
+            v = min(x, min(y, z))
+            ri[k] = v
+            k += 1
+            if x == v:
+                a += 1
+            if y == v:
+                b += 1
+            if z == v:
+                diag = True
+        cp[j + 1] = k
+    return cp, ri[:k].copy()
+
+
+@njit(cache=True)
+def _mix(x: int) -> np.uint64:
+    y = np.uint64(x + 1) * np.uint64(11400714819323198485)
+    return y ^ (y >> np.uint64(29))
+
+
+@njit(cache=True)
+def _supervariables(n: int, cp: np.ndarray, ri: np.ndarray) -> tuple[np.ndarray, int]:
+    """Group the columns with identical closed patterns (e.g. the six freedoms of a
+    node): hash, then exact comparison within a hash class (Davis 2006, §7.1).
+    Returns the group of each column and the number of groups."""
+    h = np.empty(n, np.uint64)
+    for j in range(n):
+        acc = np.uint64(0)
+        for p in range(cp[j], cp[j + 1]):
+            acc += _mix(ri[p])
+        h[j] = acc
+    order = np.argsort(h)
+    sv = np.full(n, -1, np.int64)
+    ng = 0
+    k = 0
+    while k < n:
+        k2 = k
+        while k2 < n and h[order[k2]] == h[order[k]]:
+            k2 += 1
+        for a in range(k, k2):
+            ja = order[a]
+            if sv[ja] != -1:
+                continue
+            sv[ja] = ng
+            la = cp[ja + 1] - cp[ja]
+            for b in range(a + 1, k2):
+                jb = order[b]
+                if sv[jb] != -1 or cp[jb + 1] - cp[jb] != la:
+                    continue
+                same = True
+                for t in range(la):
+                    if ri[cp[ja] + t] != ri[cp[jb] + t]:
+                        same = False
+                        break
+                if same:
+                    sv[jb] = ng
+            ng += 1
+        k = k2
+    return sv, ng
+
+
+@njit(cache=True)
+def _minimum_degree(n: int, cp: np.ndarray, ri: np.ndarray, sv: np.ndarray, ng: int) -> np.ndarray:
+    """Multiple minimum degree on the elimination graph of the supervariables (dense
+    ``(ng, ng)`` adjacency): external degrees weighted by the supervariable sizes,
+    multiple elimination of independent minimum-degree nodes per stage, and
+    indistinguishable neighbours merged after each elimination (George & Liu,
+    "The evolution of the minimum degree ordering algorithm", SIAM Rev. 31 (1989);
+    Liu, ACM TOMS 11 (1985)). Returns the ordering of the ``n`` columns."""
+    w = np.zeros(ng, np.int64)
+    rep = np.empty(ng, np.int64)
+    for j in range(n):
+        w[sv[j]] += 1
+        rep[sv[j]] = j
+    w0 = w.copy()
+    adj = np.zeros((ng, ng), np.uint8)
+    deg = np.zeros(ng, np.int64)
+    hsh = np.zeros(ng, np.uint64)  # hash of the (open) adjacency
+    mixv = np.empty(ng, np.uint64)
+    for g in range(ng):
+        mixv[g] = _mix(g)
+    for g in range(ng):
+        r = rep[g]
+        for p in range(cp[r], cp[r + 1]):
+            u = sv[ri[p]]
+            if u != g and adj[g, u] == 0:
+                adj[g, u] = 1
+                deg[g] += w[u]
+                hsh[g] += mixv[u]
+    alive = np.ones(ng, np.bool_)
+    nxt = np.full(ng, -1, np.int64)  # supervariables merged into one, as a chain
+    tail = np.arange(ng)
+    order = np.empty(ng, np.int64)
+    nord = 0
+    nb = np.empty(ng, np.int64)
+    touched = np.zeros(ng, np.bool_)
+    cand = 0
+    mindeg = 0
+    while nord < ng:
+        # next node of the stage: minimum degree, not adjacent to one eliminated in it
+        v = -1
+        while v == -1:
+            if cand == 0:
+                best = 1 << 62
+                for u in range(ng):
+                    touched[u] = False
+                    if alive[u] and deg[u] < best:
+                        best = deg[u]
+                mindeg = best
+            for u in range(cand, ng):
+                if alive[u] and not touched[u] and deg[u] <= mindeg:
+                    v = u
+                    cand = u + 1
+                    break
+            if v == -1:
+                cand = 0
+        alive[v] = False
+        x = v
+        while x != -1:
+            order[nord] = x
+            nord += 1
+            x = nxt[x]
+        cnt = 0
+        row = adj[v]
+        for u in range(ng):
+            if row[u] and alive[u]:
+                nb[cnt] = u
+                cnt += 1
+        # the neighbours of v become a clique
+        for a in range(cnt):
+            u = nb[a]
+            touched[u] = True
+            au = adj[u]
+            au[v] = 0
+            deg[u] -= w[v]
+            hsh[u] -= mixv[v]
+            for b in range(cnt):
+                x = nb[b]
+                if x != u and au[x] == 0:
+                    au[x] = 1
+                    deg[u] += w[x]
+                    hsh[u] += mixv[x]
+        # indistinguishable neighbours (equal closed adjacency) merge
+        for a in range(cnt):
+            u = nb[a]
+            if not alive[u]:
+                continue
+            hu = hsh[u] + mixv[u]
+            for b in range(a + 1, cnt):
+                x = nb[b]
+                if not alive[x] or hsh[x] + mixv[x] != hu:
+                    continue
+                au = adj[u]
+                ax = adj[x]
+                same = True
+                for t in range(ng):
+                    if t != u and t != x and au[t] != ax[t]:
+                        same = False
+                        break
+                if not same:
+                    continue
+                alive[x] = False
+                nxt[tail[u]] = x
+                tail[u] = tail[x]
+                for y in range(ng):
+                    if ax[y]:
+                        adj[y, x] = 0
+                        hsh[y] -= mixv[x]
+                        ax[y] = 0
+                w[u] += w[x]
+                deg[u] -= w[x]
+    # expand the supervariables
+    pos = np.empty(ng, np.int64)
+    for k in range(ng):
+        pos[order[k]] = k
+    start = np.zeros(ng + 1, np.int64)
+    for g in range(ng):
+        start[pos[g] + 1] += w0[g]
+    for k in range(ng):
+        start[k + 1] += start[k]
+    perm = np.empty(n, np.int64)
+    for j in range(n):
+        k = pos[sv[j]]
+        perm[start[k]] = j
+        start[k] += 1
+    return perm
+
+
+#: Largest number of supervariables for :func:`minimum_degree` (its dense adjacency
+#: takes ``ng^2`` bytes); beyond, :attr:`Ordering.SUPERLU_MMD` is used.
+MAX_SUPERVARIABLES = 8000
+
+
+def minimum_degree(a: sp.spmatrix | sp.sparray) -> IntArray:
+    """Multiple minimum-degree ordering of the pattern of ``A + A^T`` (our own).
+
+    Columns with identical patterns (the freedoms of a node) are compressed into
+    supervariables first; the elimination graph of the supervariables is kept as a
+    dense boolean matrix, so this is for up to :data:`MAX_SUPERVARIABLES`
+    supervariables (4267 freedoms, 713 supervariables: ~3 ms). Larger patterns fall
+    back to :func:`superlu_ordering`.
+
+    Returns
+    -------
+    perm : ndarray (n,) of int64
+        ``A[perm][:, perm]`` is to be factorised.
+    """
+    csc = _canonical(a)
     n = csc.shape[0]
-    nnz = csc.nnz
-    cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(csc.indptr))
-    rows = csc.indices.astype(np.int64)
-    key = cols * n + rows  # sorted (canonical CSC)
-    tkey = rows * n + cols
-    loc = np.searchsorted(key, tkey)
-    loc = np.minimum(loc, nnz - 1) if nnz else loc
-    ok = key[loc] == tkey if nnz else np.zeros(0, bool)
-    return np.where(ok, loc, -1).astype(np.int64)
+    cp, ri = _closed_pattern(n, csc.indptr.astype(np.int64), csc.indices.astype(np.int64))
+    sv, ng = _supervariables(n, cp, ri)
+    if ng > MAX_SUPERVARIABLES:
+        return superlu_ordering(csc)
+    return _minimum_degree(n, cp, ri, sv, ng)
 
 
-def default_ordering(a: sp.spmatrix | sp.sparray) -> IntArray:
-    """Minimum-degree ordering of ``A^T + A`` computed by SuperLU (MMD_AT_PLUS_A in
-    symmetric mode, diagonal pivots): ``A[p][:, p]`` is factorised with little fill.
+def superlu_ordering(a: sp.spmatrix | sp.sparray) -> IntArray:
+    """Multiple minimum-degree ordering of ``A^T + A`` computed by SuperLU (``splu``
+    with MMD_AT_PLUS_A in symmetric mode, diagonal pivots; the ordering needs one LU
+    factorisation, ~25 ms at n = 4267).
 
     Raises
     ------
     NotPositiveDefinite
-        If SuperLU finds a zero pivot (the ordering needs a factorisation).
+        If SuperLU finds a zero pivot.
     """
-    csc = sp.csc_matrix(a, dtype=float)
+    csc = _canonical(a)
     try:
         lu = spla.splu(
             csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
@@ -473,9 +814,19 @@ def default_ordering(a: sp.spmatrix | sp.sparray) -> IntArray:
     return np.argsort(lu.perm_c).astype(np.int64)
 
 
+def _canonical(a: sp.spmatrix | sp.sparray) -> sp.csc_matrix:
+    """``a`` as a canonical CSC matrix of floats (sorted indices, no duplicates)."""
+    csc = sp.csc_matrix(a, dtype=float)
+    if not csc.has_canonical_format:
+        csc = csc.copy()
+        csc.sum_duplicates()
+        csc.sort_indices()
+    return csc
+
+
 def analyse(
     a: sp.spmatrix | sp.sparray,
-    ordering: np.ndarray | None = None,
+    ordering: np.ndarray | Ordering | None = None,
     relaxation: Relaxation | None = None,
 ) -> CholeskySymbolic:
     """Symbolic analysis of the pattern of a symmetric sparse matrix.
@@ -483,15 +834,16 @@ def analyse(
     Parameters
     ----------
     a : (n, n) sparse matrix
-        The pattern (and, without ``ordering``, the values for SuperLU's
-        ordering pass) of a symmetric matrix, stored in full, or as one
-        triangle (upper or lower): an entry ``(i, j)`` whose transpose is also
-        stored is read from the lower triangle of ``A[p][:, p]`` only. Converted
-        to canonical CSC; :func:`factor` takes the ``data`` of that CSC.
-    ordering : ndarray (n,) of int, optional
-        Fill-reducing ordering ``p`` (``A[p][:, p]`` is factorised); default
-        :func:`default_ordering`. It is refined by the postorder of the
-        elimination tree (same fill).
+        The pattern of a symmetric matrix (and, for :attr:`Ordering.SUPERLU_MMD`,
+        its values), stored in full or as one triangle (upper or lower): an entry
+        ``(i, j)`` whose transpose is also stored is read from the lower triangle of
+        ``A[p][:, p]`` only. Converted to canonical CSC; :func:`factor` takes the
+        ``data`` of that CSC.
+    ordering : ndarray (n,) of int, or Ordering, optional
+        Fill-reducing ordering ``p`` (``A[p][:, p]`` is factorised), or the method to
+        compute it; default :attr:`Ordering.SUPERLU_MMD` (the least fill on the
+        structural matrices). It is refined by the postorder of the elimination tree
+        (same fill).
     relaxation : Relaxation, optional
         Supernode amalgamation limits (default :class:`Relaxation`).
 
@@ -499,63 +851,52 @@ def analyse(
     -------
     CholeskySymbolic
     """
-    csc = sp.csc_matrix(a, dtype=float)
-    csc.sum_duplicates()
-    csc.sort_indices()
+    csc = _canonical(a)
     n = csc.shape[0]
     if csc.shape != (n, n):
         raise ValueError(f"matrix must be square, got shape {csc.shape}")
     rel = Relaxation() if relaxation is None else relaxation
     if ordering is None:
-        ordering = default_ordering(csc) if n > 0 else np.zeros(0, np.int64)
-    p0 = np.asarray(ordering, dtype=np.int64)
-    if p0.shape != (n,) or not np.array_equal(np.sort(p0), np.arange(n)):
-        raise ValueError("ordering must be a permutation of range(n)")
-    # symmetric pattern of A + A^T
-    pat = sp.csc_matrix((np.ones(csc.nnz), csc.indices, csc.indptr), shape=(n, n))
-    pat = (pat + pat.T).tocsc()
-
-    def upper(p: np.ndarray) -> sp.csc_matrix:
-        s = sp.triu(pat[p][:, p], k=1, format="csc")
-        s.sort_indices()
-        return s
-
-    up = upper(p0)
-    parent0 = _etree(n, up.indptr.astype(np.int64), up.indices.astype(np.int64))
+        ordering = Ordering.SUPERLU_MMD
+    if n == 0:
+        p0 = np.zeros(0, np.int64)
+    elif ordering is Ordering.SUPERLU_MMD:
+        p0 = superlu_ordering(csc)
+    elif ordering is Ordering.MINIMUM_DEGREE:
+        p0 = minimum_degree(csc)
+    else:
+        p0 = np.asarray(ordering, dtype=np.int64)
+        if p0.shape != (n,) or not np.array_equal(np.sort(p0), np.arange(n)):
+            raise ValueError("ordering must be a permutation of range(n)")
+    indptr = csc.indptr.astype(np.int64)
+    indices = csc.indices.astype(np.int64)
+    tperm = _transpose_positions(n, indptr, indices)
+    pinv = np.empty(n, np.int64)
+    pinv[p0] = np.arange(n)
+    ucp, uri = _permuted_upper(n, indptr, indices, pinv)
+    parent0 = _etree(n, ucp, uri)
+    cc0 = _col_counts(n, ucp, uri, parent0)
+    # relabel by the postorder: the tree and the column counts of the postordered matrix
+    # are those of the original, renumbered (Davis 2006, §4.3)
     post = _postorder(parent0)
+    ipost = np.empty(n, np.int64)
+    ipost[post] = np.arange(n)
+    parent = np.where(parent0[post] >= 0, ipost[np.maximum(parent0[post], 0)], -1)
+    cc = cc0[post]
     perm = p0[post]
-    up = upper(perm)
-    ucp, uri = up.indptr.astype(np.int64), up.indices.astype(np.int64)
-    parent = _etree(n, ucp, uri)
-    cc = _col_counts(n, ucp, uri, parent)
+    pinv[perm] = np.arange(n)
     first = (
         _supernodes(parent, cc, rel.n0, rel.n1, rel.n2, rel.z0, rel.z1, rel.z2)
         if n > 0
         else np.zeros(1, np.int64)
     )
-    low = up.T.tocsc()  # strict lower triangle, column j lists rows i > j
-    low.sort_indices()
-    rptr, rows, col_super = _super_rows(
-        n, first, parent, low.indptr.astype(np.int64), low.indices.astype(np.int64)
-    )
+    lcp, lri, lsrc = _permuted_lower(n, indptr, indices, pinv, tperm)
+    rptr, rows, col_super = _super_rows(n, first, parent, lcp, lri)
     ncol = np.diff(first)
     nrow = np.diff(rptr)
     xptr = np.concatenate([[0], np.cumsum(ncol * nrow)]).astype(np.int64)
-    # scatter map of the input entries
-    pinv = np.empty(n, np.int64)
-    pinv[perm] = np.arange(n)
-    cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(csc.indptr))
-    pr, pc = pinv[csc.indices], pinv[cols]
-    tperm = _transpose_permutation(csc)
-    use = (pr >= pc) | (tperm < 0)  # the lower entry of a stored pair, or a lone entry
-    src = np.flatnonzero(use).astype(np.int64)
-    r_e, c_e = np.maximum(pr[src], pc[src]), np.minimum(pr[src], pc[src])
-    dst = _scatter_map(r_e, c_e, first, rptr, rows, xptr, col_super)
-    order = np.argsort(dst, kind="stable")
-    src, dst = src[order], dst[order]
-    sup_of = np.searchsorted(xptr, dst, side="right") - 1
-    amap_ptr = np.searchsorted(sup_of, np.arange(first.size)).astype(np.int64)
-    nnz_l = int(cc.sum())
+    dst = _scatter_map(first, rptr, rows, xptr, lcp, lri, n)
+    amap_ptr = lcp[first]  # the lower entries are grouped by column, so by supernode
     return CholeskySymbolic(
         n=n,
         perm=perm,
@@ -565,12 +906,12 @@ def analyse(
         xptr=xptr,
         col_super=col_super,
         amap_ptr=amap_ptr,
-        amap_src=src,
+        amap_src=lsrc,
         amap_dst=dst,
         indptr=csc.indptr.copy(),
         indices=csc.indices.copy(),
         tperm=tperm,
-        nnz_l=nnz_l,
+        nnz_l=int(cc.sum()),
         nnz_stored=int(np.sum(ncol * nrow - ncol * (ncol - 1) // 2)),
         flops=float(np.sum(cc.astype(np.float64) ** 2)),
     )
@@ -775,13 +1116,12 @@ def factor(sym: CholeskySymbolic, data: Array) -> CholeskyFactor:
     return CholeskyFactor(sym, lx)
 
 
-def cholesky(a: sp.spmatrix | sp.sparray, ordering: np.ndarray | None = None) -> CholeskyFactor:
+def cholesky(
+    a: sp.spmatrix | sp.sparray, ordering: np.ndarray | Ordering | None = None
+) -> CholeskyFactor:
     """:func:`analyse` then :func:`factor` of a sparse symmetric positive definite matrix."""
-    sym = analyse(a, ordering)
-    csc = sp.csc_matrix(a, dtype=float)
-    csc.sum_duplicates()
-    csc.sort_indices()
-    return factor(sym, csc.data)
+    csc = _canonical(a)
+    return factor(analyse(csc, ordering), csc.data)
 
 
 # --------------------------------------------------------------------------- solve
