@@ -140,3 +140,80 @@ def test_factorization_with_reused_ordering_solves_a_new_matrix() -> None:
     fs = factorize(saddle, like=fake)
     y = fs.solve(np.array([1.0, 2.0, 3.0]))
     assert np.allclose(saddle @ y, [1.0, 2.0, 3.0], atol=1e-12)
+
+
+def _spd_grid(nx: int = 7, ny: int = 6, seed: int = 0) -> sp.csc_matrix:
+    """SPD matrix on a 2-D grid with 3x3 node blocks: ``kron(L2, S) + I`` (Kronecker
+    product of SPD factors plus the identity; Horn & Johnson, Topics, Thm 4.2.12)."""
+    rng = np.random.default_rng(seed)
+
+    def lap1(k):
+        return sp.diags([-np.ones(k - 1), 2 * np.ones(k), -np.ones(k - 1)], [-1, 0, 1])
+
+    l2 = sp.kron(lap1(nx), sp.eye(ny)) + sp.kron(sp.eye(nx), lap1(ny))
+    g = rng.standard_normal((3, 3))
+    return (sp.kron(l2, g @ g.T + 3 * np.eye(3)) + sp.eye(3 * nx * ny)).tocsc()
+
+
+def test_factorize_paths_cholesky_superlu() -> None:
+    """``factorize`` picks the sparse Cholesky for exactly symmetric positive definite
+    matrices and SuperLU otherwise (non-symmetric by one ulp; symmetric indefinite),
+    and every path solves its matrix: relative residual <= 1e-12 (backward-stable
+    factorisations of well-conditioned matrices, Higham 2002, Thms 9.3 and 10.4).
+    ``like=`` a Cholesky factorisation of the same pattern reuses its symbolic
+    analysis (the same object) for new values, and falls back to SuperLU with the
+    same ordering for a non-symmetric or an indefinite matrix of that pattern."""
+    from wingstore.solvers._linalg import FactorMethod
+
+    a = _spd_grid()
+    n = a.shape[0]
+    rng = np.random.default_rng(1)
+    rhs = rng.standard_normal((n, 3))
+
+    def check(fac, mat, method):
+        assert fac.method is method
+        b2 = np.random.default_rng(5).standard_normal((mat.shape[0], 3))
+        for b in (b2, b2[:, 0]):
+            x = fac.solve(b)
+            assert x.shape == b.shape
+            assert np.linalg.norm(mat @ x - b) <= 1e-12 * np.linalg.norm(b)
+
+    f0 = factorize(a)
+    check(f0, a, FactorMethod.CHOLESKY)
+    assert f0.symbolic is not None and np.array_equal(np.sort(f0.ordering), np.arange(n))
+    # new values, same pattern: symbolic reused
+    a2 = a.copy()
+    a2.data = a2.data * (1.0 + 0.2 * rng.random(a2.nnz))
+    a2 = ((a2 + a2.T) * 0.5 + sp.eye(n)).tocsc()
+    f1 = factorize(a2, like=f0)
+    check(f1, a2, FactorMethod.CHOLESKY)
+    assert f1.symbolic is f0.symbolic
+    # not symmetric by one ulp: SuperLU with the Cholesky ordering
+    a3 = a2.copy()
+    k = np.flatnonzero(a3.indices != np.repeat(np.arange(n), np.diff(a3.indptr)))[3]
+    a3.data[k] = np.nextafter(a3.data[k], np.inf)
+    check(factorize(a3, like=f0), a3, FactorMethod.SUPERLU_SYMMETRIC)
+    check(factorize(a3), a3, FactorMethod.SUPERLU_SYMMETRIC)
+    # symmetric indefinite (shift past the smallest eigenvalue): SuperLU
+    lam = np.linalg.eigvalsh(a.toarray())
+    a4 = (a - 0.5 * (lam[0] + lam[1]) * sp.eye(n)).tocsc()
+    check(factorize(a4, like=f0), a4, FactorMethod.SUPERLU_SYMMETRIC)
+    check(factorize(a4), a4, FactorMethod.SUPERLU_SYMMETRIC)
+    # another pattern: a fresh analysis
+    a5 = _spd_grid(5, 4, seed=2)
+    f5 = factorize(a5, like=f0)
+    assert f5.method is FactorMethod.CHOLESKY and f5.symbolic is not f0.symbolic
+    check(f5, a5, FactorMethod.CHOLESKY)
+    # CSR input and non-canonical (duplicate entries) input
+    check(factorize(a.tocsr(), like=f0), a, FactorMethod.CHOLESKY)
+    coo = sp.coo_matrix(a)
+    dup = sp.coo_matrix(
+        (np.r_[coo.data * 0.5, coo.data * 0.5], (np.r_[coo.row, coo.row], np.r_[coo.col, coo.col])),
+        shape=a.shape,
+    )
+    check(factorize(dup.tocsc()), a, FactorMethod.CHOLESKY)
+    # Woodbury on a symmetric sparse part uses the Cholesky inside
+    g = sp.random(4, n, density=0.3, random_state=3, format="csr")
+    lr = add(a, LowRank(g, rng.standard_normal((4, 4))))
+    x = factorize(lr).solve(rhs)
+    assert np.linalg.norm(lr.toarray() @ x - rhs) <= 1e-10 * np.linalg.norm(rhs)

@@ -1,15 +1,18 @@
 """Sparse/dense direct factorisation shared by the solvers (private).
 
-A :class:`Factorization` is an immutable wrapper around a SuperLU object
-(``scipy.sparse.linalg.splu``) or a dense LU (``scipy.linalg.lu_factor``), so
-that one factorisation can be handed back to a solver and reused (modified
-Newton, linear time steps with constant ``dt``).
+A :class:`Factorization` is an immutable wrapper around a supernodal sparse
+Cholesky factor (:mod:`wingstore.solvers.cholesky`, for exactly symmetric
+positive definite sparse matrices), a SuperLU object
+(``scipy.sparse.linalg.splu``, the other sparse matrices) or a dense LU
+(``scipy.linalg.lu_factor``), so that one factorisation can be handed back to a
+solver and reused (modified Newton, linear time steps with constant ``dt``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 import scipy.linalg as sla
@@ -18,13 +21,36 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from wingstore.errors import SolverError
+from wingstore.solvers.cholesky import (
+    CholeskySymbolic,
+    NotPositiveDefinite,
+    Ordering,
+    symmetric_analysis,
+)
+from wingstore.solvers.cholesky import factor as cholesky_factor
+from wingstore.solvers.cholesky import solve as cholesky_solve
 
 Array = NDArray[np.float64]
 
 
+class FactorMethod(Enum):
+    """How a :class:`Factorization` was computed."""
+
+    #: supernodal sparse Cholesky (exactly symmetric, positive definite sparse matrix)
+    CHOLESKY = "cholesky"
+    #: SuperLU in symmetric mode with diagonal pivots (a symmetric ordering)
+    SUPERLU_SYMMETRIC = "superlu_symmetric"
+    #: SuperLU with partial pivoting
+    SUPERLU = "superlu"
+    #: dense LAPACK LU
+    DENSE = "dense"
+    #: sparse + low rank by the Woodbury identity
+    WOODBURY = "woodbury"
+
+
 @dataclass(frozen=True)
 class Factorization:
-    """An LU factorisation of a square matrix, ready to solve ``A x = b``.
+    """A factorisation of a square matrix, ready to solve ``A x = b``.
 
     Attributes
     ----------
@@ -33,17 +59,25 @@ class Factorization:
     solve : callable
         ``solve(b) -> x`` for ``b`` of shape ``(n,)`` or ``(n, k)``.
     ordering : ndarray (n,) of int, or None
-        The fill-reducing symmetric ordering of a sparse symmetric-mode LU
-        (pass the factorisation as ``like`` to :func:`factorize` for another
-        matrix of the same pattern).
+        The fill-reducing symmetric ordering ``p`` of a sparse Cholesky or
+        symmetric-mode LU (``A[p][:, p]`` is factorised; pass the factorisation as
+        ``like`` to :func:`factorize` for another matrix of the same pattern).
     pattern_nnz : int
         Stored entries of the sparse matrix the ordering was computed for.
+    symbolic : CholeskySymbolic or None
+        The symbolic analysis of a sparse Cholesky factorisation (ordering,
+        elimination tree, supernodes, scatter map of the pattern): reused by
+        ``factorize(a, like=...)`` for a matrix with exactly this pattern.
+    method : FactorMethod
+        How the matrix was factorised.
     """
 
     n: int
     solve: Callable[[np.ndarray], np.ndarray]
     ordering: np.ndarray | None = None
     pattern_nnz: int = -1
+    symbolic: CholeskySymbolic | None = None
+    method: FactorMethod = FactorMethod.DENSE
 
 
 def _superlu_solve(lu: spla.SuperLU, b: np.ndarray) -> np.ndarray:
@@ -77,7 +111,39 @@ def _factorize_ordered(csc: sp.csc_matrix, ordering: np.ndarray) -> Factorizatio
         out[p] = _superlu_solve(lu, b[p])
         return out
 
-    return Factorization(n=n, solve=solve, ordering=p, pattern_nnz=csc.nnz)
+    return Factorization(
+        n=n, solve=solve, ordering=p, pattern_nnz=csc.nnz, method=FactorMethod.SUPERLU_SYMMETRIC
+    )
+
+
+def _canonical_csc(a: Matrix) -> sp.csc_matrix:
+    """``a`` as a CSC matrix of floats in canonical form (sorted indices, no
+    duplicates; copied only if needed), with finite entries."""
+    csc = sp.csc_matrix(a, dtype=float)
+    if not csc.has_canonical_format:
+        csc = csc.copy()
+        csc.sum_duplicates()
+        csc.sort_indices()
+    if not np.all(np.isfinite(csc.data)):
+        raise SolverError("matrix to factorise has non-finite entries")
+    return csc
+
+
+def _cholesky(sym: CholeskySymbolic, csc: sp.csc_matrix) -> Factorization | None:
+    """Sparse Cholesky on a symbolic analysis of the pattern of ``csc``; None if the
+    matrix is not positive definite."""
+    try:
+        fac = cholesky_factor(sym, csc.data)
+    except NotPositiveDefinite:
+        return None
+    return Factorization(
+        n=sym.n,
+        solve=lambda b: cholesky_solve(fac, b),
+        ordering=sym.perm,
+        pattern_nnz=csc.nnz,
+        symbolic=sym,
+        method=FactorMethod.CHOLESKY,
+    )
 
 
 def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
@@ -87,21 +153,34 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     ----------
     a : (n, n) sparse matrix, ndarray, LowRank or SparsePlusLowRank
         The matrix. ``sparse + LowRank`` is factorised by the Woodbury
-        identity (one sparse LU plus ``m`` back-substitutions and an
-        ``(m, m)`` dense LU). Sparse matrices are converted to CSC and factorised with
-        SuperLU (``splu``) with the minimum-degree ordering of ``A^T + A``
-        (``MMD_AT_PLUS_A``: structural matrices are structurally symmetric; on a
-        4212-DOF shell-like stiffness it halves the fill and is 3.5x faster
-        than the COLAMD default); dense ones with LAPACK ``getrf``.
+        identity (one sparse factorisation plus ``m`` back-substitutions and an
+        ``(m, m)`` dense LU). Sparse matrices are converted to canonical CSC.
+        If exactly symmetric (pattern and values, compared through the
+        transpose permutation of the pattern, ~1.5 ms at n = 4267) they are
+        factorised by the supernodal Cholesky of
+        :mod:`wingstore.solvers.cholesky` with our minimum-degree ordering
+        (analysis ~9 ms, numeric factorisation ~4.5 ms, solve ~0.35 ms on the
+        structural effective matrix, n = 4267, against 27 ms and 0.47 ms for
+        SuperLU; benchmarks/bench_cholesky.py); if not symmetric, or not positive
+        definite, with SuperLU (``splu``) in symmetric mode with the minimum-degree
+        ordering of ``A^T + A`` (``MMD_AT_PLUS_A``: structural matrices are
+        structurally symmetric; on a 4212-DOF shell-like stiffness it halves the
+        fill and is 3.5x faster than the COLAMD default), then with partial
+        pivoting if a diagonal pivot vanishes. Dense ones with LAPACK ``getrf``.
 
     like : Factorization, optional
-        An earlier factorisation of a sparse matrix with the same pattern: its
-        ordering (:attr:`Factorization.ordering`) is reused, which skips the
+        An earlier factorisation of a sparse matrix with the same pattern. If it
+        is a Cholesky factorisation (:attr:`Factorization.symbolic`) of exactly
+        the pattern of ``a`` (same ``indptr`` and ``indices`` of the canonical
+        CSC form) and ``a`` is exactly symmetric (checked through the transpose
+        permutation of the symbolic analysis, ~0.15 ms), only the numeric
+        Cholesky factorisation is done. Otherwise its ordering
+        (:attr:`Factorization.ordering`) is reused by SuperLU, which skips the
         minimum-degree pass and gives a faster solve (0.43 against 0.61 ms on
-        the seed's model at rest). Used only if the number of stored entries
-        matches (sums of sparse matrices drop the exact zeros of a flat plate's
+        the seed's model at rest), if the number of stored entries matches
+        (sums of sparse matrices drop the exact zeros of a flat plate's
         membrane-bending coupling, so the pattern at rest is smaller than when
-        deformed); falls back to the default path if a pivot vanishes.
+        deformed). Falls back to the default path if a pivot vanishes.
 
     Returns
     -------
@@ -112,11 +191,14 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     SolverError
         If the matrix is singular or has non-finite entries.
     """
-    if like is not None and like.ordering is not None and sp.issparse(a):
-        csc = sp.csc_matrix(a, dtype=float)
-        if not np.all(np.isfinite(csc.data)):
-            raise SolverError("matrix to factorise has non-finite entries")
-        if csc.nnz == like.pattern_nnz:
+    if like is not None and sp.issparse(a):
+        csc = _canonical_csc(a)
+        sym = like.symbolic
+        if sym is not None and sym.matches(csc) and sym.is_symmetric(csc.data):
+            fac = _cholesky(sym, csc)
+            if fac is not None:
+                return fac
+        if like.ordering is not None and csc.nnz == like.pattern_nnz:
             fac = _factorize_ordered(csc, like.ordering)
             if fac is not None:
                 return fac
@@ -125,9 +207,12 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     if isinstance(a, LowRank):
         a = a.toarray()
     if sp.issparse(a):
-        csc = sp.csc_matrix(a, dtype=float)
-        if not np.all(np.isfinite(csc.data)):
-            raise SolverError("matrix to factorise has non-finite entries")
+        csc = _canonical_csc(a)
+        sym = symmetric_analysis(csc, Ordering.MINIMUM_DEGREE) if csc.shape[0] > 0 else None
+        if sym is not None:  # exactly symmetric
+            fac = _cholesky(sym, csc)
+            if fac is not None:
+                return fac
         try:
             # SymmetricMode with diagonal pivots: the structural effective matrices are
             # (nearly) symmetric positive definite; this keeps the minimum-degree
@@ -147,7 +232,11 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
                 lu = spla.splu(csc, permc_spec="MMD_AT_PLUS_A")
             except RuntimeError as exc:  # "Factor is exactly singular"
                 raise SolverError(f"sparse LU failed: {exc}") from exc
-            return Factorization(n=csc.shape[0], solve=lambda b: _superlu_solve(lu, b))
+            return Factorization(
+                n=csc.shape[0],
+                solve=lambda b: _superlu_solve(lu, b),
+                method=FactorMethod.SUPERLU,
+            )
         # in symmetric mode with diagonal pivots perm_r == perm_c: A[p][:, p] = L U with
         # p = argsort(perm_c); reusable for another matrix of the same pattern
         return Factorization(
@@ -155,6 +244,7 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
             solve=lambda b: _superlu_solve(lu, b),
             ordering=np.argsort(lu.perm_c),
             pattern_nnz=csc.nnz,
+            method=FactorMethod.SUPERLU_SYMMETRIC,
         )
     dense = np.asarray(a, dtype=float)
     if not np.all(np.isfinite(dense)):
@@ -162,7 +252,9 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     lu_piv = sla.lu_factor(dense, check_finite=False)
     if np.any(np.diag(lu_piv[0]) == 0.0):
         raise SolverError("dense LU failed: matrix is exactly singular")
-    return Factorization(n=dense.shape[0], solve=lambda b: sla.lu_solve(lu_piv, b))
+    return Factorization(
+        n=dense.shape[0], solve=lambda b: sla.lu_solve(lu_piv, b), method=FactorMethod.DENSE
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,7 +361,7 @@ def _factorize_woodbury(a: SparsePlusLowRank) -> Factorization:
         corr = np.asarray(fs.solve(np.asarray(gt_op @ zw)), dtype=float).reshape(np.shape(b))
         return x - corr
 
-    return Factorization(n=fs.n, solve=solve)
+    return Factorization(n=fs.n, solve=solve, method=FactorMethod.WOODBURY)
 
 
 def add(a: Matrix, b: Matrix | None, scale: float = 1.0) -> Matrix:

@@ -593,6 +593,31 @@ def _closed_pattern(
 
 
 @njit(cache=True)
+def _add_diagonal(n: int, indptr: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted pattern with the diagonal entries inserted where missing (the closed
+    pattern of a structurally symmetric canonical CSC pattern)."""
+    cp = np.zeros(n + 1, np.int64)
+    ri = np.empty(indices.size + n, np.int64)
+    k = 0
+    for j in range(n):
+        done = False
+        for p in range(indptr[j], indptr[j + 1]):
+            i = indices[p]
+            if not done and i >= j:
+                if i != j:
+                    ri[k] = j
+                    k += 1
+                done = True
+            ri[k] = i
+            k += 1
+        if not done:
+            ri[k] = j
+            k += 1
+        cp[j + 1] = k
+    return cp, ri[:k].copy()
+
+
+@njit(cache=True)
 def _mix(x: int) -> np.uint64:
     y = np.uint64(x + 1) * np.uint64(11400714819323198485)
     return y ^ (y >> np.uint64(29))
@@ -777,8 +802,8 @@ def minimum_degree(a: sp.spmatrix | sp.sparray) -> IntArray:
     Columns with identical patterns (the freedoms of a node) are compressed into
     supervariables first; the elimination graph of the supervariables is kept as a
     dense boolean matrix, so this is for up to :data:`MAX_SUPERVARIABLES`
-    supervariables (4267 freedoms, 713 supervariables: ~3 ms). Larger patterns fall
-    back to :func:`superlu_ordering`.
+    supervariables (4267 freedoms, 713 supervariables: ~1.5 ms). Larger patterns
+    fall back to :func:`superlu_ordering`.
 
     Returns
     -------
@@ -786,8 +811,19 @@ def minimum_degree(a: sp.spmatrix | sp.sparray) -> IntArray:
         ``A[perm][:, perm]`` is to be factorised.
     """
     csc = _canonical(a)
+    indptr = csc.indptr.astype(np.int64)
+    indices = csc.indices.astype(np.int64)
+    return _minimum_degree_csc(csc, _transpose_positions(csc.shape[0], indptr, indices))
+
+
+def _minimum_degree_csc(csc: sp.csc_matrix, tperm: np.ndarray) -> IntArray:
     n = csc.shape[0]
-    cp, ri = _closed_pattern(n, csc.indptr.astype(np.int64), csc.indices.astype(np.int64))
+    indptr = csc.indptr.astype(np.int64)
+    indices = csc.indices.astype(np.int64)
+    if np.all(tperm >= 0):  # structurally symmetric: A + A^T has the pattern of A
+        cp, ri = _add_diagonal(n, indptr, indices)
+    else:
+        cp, ri = _closed_pattern(n, indptr, indices)
     sv, ng = _supervariables(n, cp, ri)
     if ng > MAX_SUPERVARIABLES:
         return superlu_ordering(csc)
@@ -855,6 +891,35 @@ def analyse(
     n = csc.shape[0]
     if csc.shape != (n, n):
         raise ValueError(f"matrix must be square, got shape {csc.shape}")
+    tperm = _transpose_positions(n, csc.indptr.astype(np.int64), csc.indices.astype(np.int64))
+    return _analyse(csc, tperm, ordering, relaxation)
+
+
+def symmetric_analysis(
+    a: sp.spmatrix | sp.sparray,
+    ordering: np.ndarray | Ordering | None = None,
+    relaxation: Relaxation | None = None,
+) -> CholeskySymbolic | None:
+    """:func:`analyse` of an exactly symmetric matrix, or None if ``a`` is not exactly
+    symmetric (pattern and values; tested through the transpose permutation before
+    any other work)."""
+    csc = _canonical(a)
+    n = csc.shape[0]
+    if csc.shape != (n, n):
+        return None
+    tperm = _transpose_positions(n, csc.indptr.astype(np.int64), csc.indices.astype(np.int64))
+    if not _is_symmetric(tperm, csc.data):
+        return None
+    return _analyse(csc, tperm, ordering, relaxation)
+
+
+def _analyse(
+    csc: sp.csc_matrix,
+    tperm: np.ndarray,
+    ordering: np.ndarray | Ordering | None,
+    relaxation: Relaxation | None,
+) -> CholeskySymbolic:
+    n = csc.shape[0]
     rel = Relaxation() if relaxation is None else relaxation
     if ordering is None:
         ordering = Ordering.SUPERLU_MMD
@@ -863,14 +928,13 @@ def analyse(
     elif ordering is Ordering.SUPERLU_MMD:
         p0 = superlu_ordering(csc)
     elif ordering is Ordering.MINIMUM_DEGREE:
-        p0 = minimum_degree(csc)
+        p0 = _minimum_degree_csc(csc, tperm)
     else:
         p0 = np.asarray(ordering, dtype=np.int64)
         if p0.shape != (n,) or not np.array_equal(np.sort(p0), np.arange(n)):
             raise ValueError("ordering must be a permutation of range(n)")
     indptr = csc.indptr.astype(np.int64)
     indices = csc.indices.astype(np.int64)
-    tperm = _transpose_positions(n, indptr, indices)
     pinv = np.empty(n, np.int64)
     pinv[p0] = np.arange(n)
     ucp, uri = _permuted_upper(n, indptr, indices, pinv)
