@@ -157,9 +157,12 @@ def _spd_grid(nx: int = 7, ny: int = 6, seed: int = 0) -> sp.csc_matrix:
 
 def test_factorize_paths_cholesky_superlu() -> None:
     """``factorize`` picks the sparse Cholesky for exactly symmetric positive definite
-    matrices and SuperLU otherwise (non-symmetric by one ulp; symmetric indefinite),
-    and every path solves its matrix: relative residual <= 1e-12 (backward-stable
-    factorisations of well-conditioned matrices, Higham 2002, Thms 9.3 and 10.4).
+    matrices, Cholesky of the symmetric part + Woodbury for a skew part on a few
+    freedoms (here one entry one ulp off), and SuperLU otherwise (skew part
+    everywhere; symmetric indefinite), and every path solves its matrix: relative
+    residual <= 1e-12 (backward-stable factorisations of well-conditioned matrices,
+    Higham 2002, Thms 9.3 and 10.4; the Woodbury identity, Golub & Van Loan 2013,
+    §2.1.4).
     ``like=`` a Cholesky factorisation of the same pattern reuses its symbolic
     analysis (the same object) for new values, and falls back to SuperLU with the
     same ordering for a non-symmetric or an indefinite matrix of that pattern."""
@@ -188,12 +191,19 @@ def test_factorize_paths_cholesky_superlu() -> None:
     f1 = factorize(a2, like=f0)
     check(f1, a2, FactorMethod.CHOLESKY)
     assert f1.symbolic is f0.symbolic
-    # not symmetric by one ulp: SuperLU with the Cholesky ordering
+    # not symmetric by one ulp in one entry: Cholesky of the symmetric part + Woodbury
     a3 = a2.copy()
     k = np.flatnonzero(a3.indices != np.repeat(np.arange(n), np.diff(a3.indptr)))[3]
     a3.data[k] = np.nextafter(a3.data[k], np.inf)
-    check(factorize(a3, like=f0), a3, FactorMethod.SUPERLU_SYMMETRIC)
-    check(factorize(a3), a3, FactorMethod.SUPERLU_SYMMETRIC)
+    f3 = factorize(a3, like=f0)
+    check(f3, a3, FactorMethod.CHOLESKY_WOODBURY)
+    assert f3.symbolic is f0.symbolic
+    check(factorize(a3), a3, FactorMethod.CHOLESKY_WOODBURY)
+    # a skew part on every freedom: SuperLU with the Cholesky ordering
+    a6 = a2.copy()
+    a6.data = a6.data * (1.0 + 0.01 * rng.random(a6.nnz))
+    check(factorize(a6, like=f0), a6, FactorMethod.SUPERLU_SYMMETRIC)
+    check(factorize(a6), a6, FactorMethod.SUPERLU_SYMMETRIC)
     # symmetric indefinite (shift past the smallest eigenvalue): SuperLU
     lam = np.linalg.eigvalsh(a.toarray())
     a4 = (a - 0.5 * (lam[0] + lam[1]) * sp.eye(n)).tocsc()
@@ -217,3 +227,30 @@ def test_factorize_paths_cholesky_superlu() -> None:
     lr = add(a, LowRank(g, rng.standard_normal((4, 4))))
     x = factorize(lr).solve(rhs)
     assert np.linalg.norm(lr.toarray() @ x - rhs) <= 1e-10 * np.linalg.norm(rhs)
+
+
+def test_cholesky_woodbury_skew_part() -> None:
+    """A symmetric positive definite matrix plus a skew-symmetric block on 6 freedoms
+    (two neighbouring nodes; like the store's aerodynamic damping) is factorised as
+    Cholesky of ``S`` plus the Woodbury correction; the solution equals the dense LU
+    solution to 1e-12 relative (Golub & Van Loan 2013, §2.1.4), for one and several
+    right-hand sides, fresh and with ``like=`` (the symbolic analysis reused)."""
+    from wingstore.solvers._linalg import FactorMethod
+
+    a = _spd_grid(6, 6, seed=4)
+    n = a.shape[0]
+    rng = np.random.default_rng(8)
+    idx = np.arange(6)  # the freedoms of nodes 0 and 1, coupled in the pattern of a
+    blk = 3.0 * rng.standard_normal((6, 6))
+    skew = sp.csc_matrix(((blk - blk.T).ravel(), (np.repeat(idx, 6), np.tile(idx, 6))), (n, n))
+    mat = (a + skew).tocsc()
+    assert mat.nnz == a.nnz  # same pattern
+    dense = mat.toarray()
+    f0 = factorize(a)
+    for fac in (factorize(mat), factorize(mat, like=f0)):
+        assert fac.method is FactorMethod.CHOLESKY_WOODBURY
+        b = rng.standard_normal((n, 2))
+        ref = np.linalg.solve(dense, b)
+        assert np.linalg.norm(fac.solve(b) - ref) <= 1e-12 * np.linalg.norm(ref)
+        assert np.linalg.norm(fac.solve(b[:, 0]) - ref[:, 0]) <= 1e-12 * np.linalg.norm(ref)
+    assert factorize(mat, like=f0).symbolic is f0.symbolic

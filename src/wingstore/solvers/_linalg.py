@@ -25,7 +25,8 @@ from wingstore.solvers.cholesky import (
     CholeskySymbolic,
     NotPositiveDefinite,
     Ordering,
-    symmetric_analysis,
+    analyse,
+    transpose_permutation,
 )
 from wingstore.solvers.cholesky import factor as cholesky_factor
 from wingstore.solvers.cholesky import solve as cholesky_solve
@@ -38,6 +39,9 @@ class FactorMethod(Enum):
 
     #: supernodal sparse Cholesky (exactly symmetric, positive definite sparse matrix)
     CHOLESKY = "cholesky"
+    #: sparse Cholesky of the symmetric part, the skew-symmetric part (on a few
+    #: freedoms) by the Woodbury identity
+    CHOLESKY_WOODBURY = "cholesky_woodbury"
     #: SuperLU in symmetric mode with diagonal pivots (a symmetric ordering)
     SUPERLU_SYMMETRIC = "superlu_symmetric"
     #: SuperLU with partial pivoting
@@ -129,21 +133,76 @@ def _canonical_csc(a: Matrix) -> sp.csc_matrix:
     return csc
 
 
-def _cholesky(sym: CholeskySymbolic, csc: sp.csc_matrix) -> Factorization | None:
-    """Sparse Cholesky on a symbolic analysis of the pattern of ``csc``; None if the
-    matrix is not positive definite."""
+#: Largest number of freedoms touched by the skew-symmetric part of a sparse matrix
+#: factorised as symmetric Cholesky + Woodbury (:attr:`FactorMethod.CHOLESKY_WOODBURY`).
+MAX_SKEW_FREEDOMS = 64
+
+
+def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorization | None:
+    """Sparse Cholesky of a (nearly) symmetric positive definite matrix, or None.
+
+    ``A`` exactly symmetric: ``A[p][:, p] = L L^T``. ``A`` structurally symmetric with
+    a skew-symmetric part ``E = (A - A^T) / 2`` on at most :data:`MAX_SKEW_FREEDOMS`
+    freedoms ``R`` (e.g. the store's non-symmetric aerodynamic damping): ``A = S + G^T
+    E_RR G`` with ``S = (A + A^T) / 2`` (exactly symmetric) and ``G`` the selection of
+    ``R``, solved by the Woodbury identity (Golub & Van Loan 2013, §2.1.4)::
+
+        A^{-1} b = x - Y W^{-1} E_RR x_R,   x = S^{-1} b,  Y = S^{-1} G^T,
+        W = I + E_RR Y_R
+
+    (``Y`` (n, r) kept: a solve is one sparse solve plus ``O(n r)``). The symbolic
+    analysis of ``like`` is reused if its pattern is that of ``A``. None if ``A`` is
+    not structurally symmetric, its skew part touches more freedoms, or ``S`` is not
+    positive definite.
+    """
+    sym = None
+    if like is not None and like.symbolic is not None and like.symbolic.matches(csc):
+        sym = like.symbolic
+    tperm = sym.tperm if sym is not None else transpose_permutation(csc)
+    if tperm.size and tperm.min() < 0:
+        return None
+    data = csc.data
+    data_t = data[tperm]
+    if np.array_equal(data, data_t):
+        s_data, skew = data, None
+    else:
+        s_data = 0.5 * (data + data_t)
+        skew = data - s_data
+        nz = np.flatnonzero(skew)
+        r_idx = np.unique(csc.indices[nz])  # E's pattern is symmetric: its rows are its cols
+        if r_idx.size > MAX_SKEW_FREEDOMS:
+            return None
+    if sym is None:
+        s_csc = csc if skew is None else sp.csc_matrix((s_data, csc.indices, csc.indptr))
+        sym = analyse(s_csc, Ordering.MINIMUM_DEGREE, tperm=tperm)
     try:
-        fac = cholesky_factor(sym, csc.data)
+        chol = cholesky_factor(sym, s_data)
     except NotPositiveDefinite:
         return None
-    return Factorization(
-        n=sym.n,
-        solve=lambda b: cholesky_solve(fac, b),
-        ordering=sym.perm,
-        pattern_nnz=csc.nnz,
-        symbolic=sym,
-        method=FactorMethod.CHOLESKY,
-    )
+    n = csc.shape[0]
+    common = {"n": n, "ordering": sym.perm, "pattern_nnz": csc.nnz, "symbolic": sym}
+    if skew is None:
+        return Factorization(
+            solve=lambda b: cholesky_solve(chol, b), method=FactorMethod.CHOLESKY, **common
+        )
+    r = r_idx.size
+    loc = np.full(n, -1)
+    loc[r_idx] = np.arange(r)
+    cols = np.searchsorted(csc.indptr, nz, side="right") - 1
+    e_rr = np.zeros((r, r))
+    e_rr[loc[csc.indices[nz]], loc[cols]] = skew[nz]
+    g_t = np.zeros((n, r))
+    g_t[r_idx, np.arange(r)] = 1.0
+    y = cholesky_solve(chol, g_t)
+    w_lu = sla.lu_factor(np.eye(r) + e_rr @ y[r_idx], check_finite=False)
+    if np.any(np.diag(w_lu[0]) == 0.0) or not np.all(np.isfinite(w_lu[0])):
+        return None
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x = cholesky_solve(chol, b)
+        return x - y @ sla.lu_solve(w_lu, e_rr @ x[r_idx], check_finite=False)
+
+    return Factorization(solve=solve, method=FactorMethod.CHOLESKY_WOODBURY, **common)
 
 
 def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
@@ -191,14 +250,13 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     SolverError
         If the matrix is singular or has non-finite entries.
     """
-    if like is not None and sp.issparse(a):
+    if sp.issparse(a):
         csc = _canonical_csc(a)
-        sym = like.symbolic
-        if sym is not None and sym.matches(csc) and sym.is_symmetric(csc.data):
-            fac = _cholesky(sym, csc)
+        if csc.shape[0] > 0:
+            fac = _cholesky_path(csc, like)
             if fac is not None:
                 return fac
-        if like.ordering is not None and csc.nnz == like.pattern_nnz:
+        if like is not None and like.ordering is not None and csc.nnz == like.pattern_nnz:
             fac = _factorize_ordered(csc, like.ordering)
             if fac is not None:
                 return fac
@@ -207,12 +265,6 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     if isinstance(a, LowRank):
         a = a.toarray()
     if sp.issparse(a):
-        csc = _canonical_csc(a)
-        sym = symmetric_analysis(csc, Ordering.MINIMUM_DEGREE) if csc.shape[0] > 0 else None
-        if sym is not None:  # exactly symmetric
-            fac = _cholesky(sym, csc)
-            if fac is not None:
-                return fac
         try:
             # SymmetricMode with diagonal pivots: the structural effective matrices are
             # (nearly) symmetric positive definite; this keeps the minimum-degree

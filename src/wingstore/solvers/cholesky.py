@@ -864,6 +864,8 @@ def analyse(
     a: sp.spmatrix | sp.sparray,
     ordering: np.ndarray | Ordering | None = None,
     relaxation: Relaxation | None = None,
+    *,
+    tperm: np.ndarray | None = None,
 ) -> CholeskySymbolic:
     """Symbolic analysis of the pattern of a symmetric sparse matrix.
 
@@ -882,6 +884,8 @@ def analyse(
         (same fill).
     relaxation : Relaxation, optional
         Supernode amalgamation limits (default :class:`Relaxation`).
+    tperm : ndarray (nnz,) of int64, optional
+        :func:`transpose_permutation` of the canonical pattern, if already known.
 
     Returns
     -------
@@ -891,8 +895,18 @@ def analyse(
     n = csc.shape[0]
     if csc.shape != (n, n):
         raise ValueError(f"matrix must be square, got shape {csc.shape}")
-    tperm = _transpose_positions(n, csc.indptr.astype(np.int64), csc.indices.astype(np.int64))
-    return _analyse(csc, tperm, ordering, relaxation)
+    if tperm is None:
+        tperm = transpose_permutation(csc)
+    return _analyse(csc, np.asarray(tperm, dtype=np.int64), ordering, relaxation)
+
+
+def transpose_permutation(a: sp.spmatrix | sp.sparray) -> IntArray:
+    """``tperm`` (nnz,) such that ``data[tperm]`` is the data of ``A^T`` in the canonical
+    CSC pattern of ``A`` (``-1`` where the transposed entry is not stored)."""
+    csc = _canonical(a)
+    return _transpose_positions(
+        csc.shape[0], csc.indptr.astype(np.int64), csc.indices.astype(np.int64)
+    )
 
 
 def symmetric_analysis(
