@@ -238,3 +238,50 @@ def test_structural_matrix():
     assert np.linalg.norm(x1 - x[:, 0]) <= 1e-12 * np.linalg.norm(x1)
     ref = spla.splu(a).solve(b[:, 0])
     assert np.linalg.norm(x1 - ref) <= 1e-9 * np.linalg.norm(ref)
+
+
+def test_minimum_degree_ordering():
+    """Our multiple minimum degree (George & Liu 1989): a permutation; on the 2-D grid
+    with 6x6 node blocks its fill is within 15 % of SuperLU's MMD, and below 70 % (fill)
+    and 50 % (flops) of the natural banded ordering's (12 x 12 nodes; the band's fill
+    grows as n^1.5, minimum degree's about as n log n); the 6 freedoms of each node stay
+    together (supervariables, Davis 2006 §7.1); on a random pattern (no
+    supervariables) within 25 % of SuperLU's. The factor on it solves to 1e-13."""
+    from wingstore.solvers.cholesky import Ordering, minimum_degree
+
+    for a, limit in ((_grid_blocks(12, 12, 3), 1.15), (_random_spd(300, 0.01, 2), 1.25)):
+        n = a.shape[0]
+        p = minimum_degree(a)
+        assert np.array_equal(np.sort(p), np.arange(n))
+        md = analyse(a, Ordering.MINIMUM_DEGREE)
+        mmd = analyse(a, Ordering.SUPERLU_MMD)
+        assert md.nnz_l <= limit * mmd.nnz_l
+        b = np.ones(n)
+        assert _backward_error(a, solve(factor(md, a.data), b), b) <= 1e-13
+    a = _grid_blocks(12, 12, 3)
+    p = minimum_degree(a)
+    natural = analyse(a, np.arange(a.shape[0]))
+    ours = analyse(a, p)
+    assert ours.nnz_l < 0.7 * natural.nnz_l and ours.flops < 0.5 * natural.flops
+    assert np.all(p.reshape(-1, 6) // 6 == (p.reshape(-1, 6) // 6)[:, :1])
+
+
+def test_symmetric_analysis_and_transpose_permutation():
+    """``transpose_permutation`` maps each entry to its transpose (``A^T`` data in the
+    pattern of ``A``; -1 for a lone entry); ``symmetric_analysis`` is None for a
+    matrix that is not exactly symmetric."""
+    from wingstore.solvers.cholesky import symmetric_analysis, transpose_permutation
+
+    a = _random_spd(50, 0.05, 5)
+    t = transpose_permutation(a)
+    at = sp.csc_matrix((a.data[t], a.indices, a.indptr), shape=a.shape)
+    assert abs(at - a.T).max() == 0.0
+    u = sp.triu(a, format="csc")
+    tu = transpose_permutation(u)
+    diag = u.indices == np.repeat(np.arange(50), np.diff(u.indptr))
+    assert np.all(tu[~diag] == -1) and np.all(tu[diag] == np.flatnonzero(diag))
+    assert symmetric_analysis(a) is not None
+    b = a.copy()
+    b.data[np.flatnonzero(~(b.indices == np.repeat(np.arange(50), np.diff(b.indptr))))[0]] *= 1.5
+    assert symmetric_analysis(b) is None
+    assert symmetric_analysis(u) is None
