@@ -1050,6 +1050,8 @@ def _factor(
         maxr = max(maxr, rptr[s + 1] - rptr[s])
     cbuf = np.empty(maxr * maxr, np.float64)
     relr = np.empty(maxr, np.int64)
+    rs = np.empty(maxr + 1, np.int64)
+    re_ = np.empty(maxr + 1, np.int64)
     ch = np.array([ord("N"), ord("T"), ord("L"), ord("R")], np.uint8)
     iv = np.zeros(8, np.int32)  # BLAS integer arguments
     dv = np.array([1.0, 0.0])  # alpha / beta values
@@ -1101,11 +1103,29 @@ def _factor(
             )
             for i in range(mm):
                 relr[i] = relpos[rows[rd0 + p0 + i]]
+            # runs of consecutive target rows: contiguous (vectorised) subtractions
+            nrun = 0
+            i = 0
+            while i < mm:
+                rs[nrun] = i
+                i += 1
+                while i < mm and relr[i] == relr[i - 1] + 1:
+                    i += 1
+                re_[nrun] = i
+                nrun += 1
+            q0 = 0
             for j in range(kk):
                 base = x0 + relr[j] * m  # column rows[p0 + j] - f of s
                 cb = j * mm
-                for i in range(j, mm):
-                    lx[base + relr[i]] -= cbuf[cb + i]
+                while re_[q0] <= j:
+                    q0 += 1
+                for q in range(q0, nrun):
+                    a = max(rs[q], j)
+                    b = re_[q]
+                    dst = lx[base + relr[a] : base + relr[a] + (b - a)]
+                    src = cbuf[cb + a : cb + b]
+                    for t in range(b - a):
+                        dst[t] -= src[t]
             # d moves on to the supernode of its next row
             nextp[d] = p1
             if p1 < md:
