@@ -5,12 +5,13 @@ The matrix: the effective matrix of the implicit structural step,
 bending mode at a 2 cm tip deflection), as in ``benchmarks/bench_structure.py``:
 n = 4267, 218 k stored entries.
 
-Prints, for the supernodal Cholesky and for SuperLU (``splu``, MMD_AT_PLUS_A,
-symmetric mode, as ``solvers._linalg.factorize`` used it): the symbolic
-analysis, the numeric factorisation, the solve (isolated, and interleaved with
-a ``model.internal(q)`` call as in a time loop, where the factor is evicted
-from the cache between solves), the fill and the flop count, with the targets
-factor <= 8 ms, solve <= 0.4 ms.
+Prints, for the supernodal Cholesky (with SuperLU's and with our minimum-degree
+ordering) and for SuperLU (``splu``, MMD_AT_PLUS_A, symmetric mode, as
+``solvers._linalg.factorize`` used it before): the symbolic analysis, the
+numeric factorisation, the solve (isolated, and interleaved with a
+``model.internal(q)`` call as in a time loop, where the factor is evicted from
+the cache between solves), the fill and the flop count, with the targets
+factor <= 8 ms, solve <= 0.4 ms; and ``factorize`` with and without ``like=``.
 
 Run: ``.venv/bin/python benchmarks/bench_cholesky.py`` (one thread).
 """
@@ -30,7 +31,8 @@ import numpy as np  # noqa: E402
 import scipy.sparse.linalg as spla  # noqa: E402
 
 from wingstore.case import Case  # noqa: E402
-from wingstore.solvers.cholesky import analyse, factor, solve  # noqa: E402
+from wingstore.solvers._linalg import factorize  # noqa: E402
+from wingstore.solvers.cholesky import Ordering, analyse, factor, solve  # noqa: E402
 from wingstore.structure.model import (  # noqa: E402
     build_structure,
     dynamic_problem,
@@ -68,6 +70,33 @@ def _line(name: str, value: float, target: float | None = None) -> None:
     print(f"  {ok} {name:<52s} {value * 1e3:9.3f} ms   (target <= {target * 1e3:g} ms)")
 
 
+def _cholesky_figures(a, b, b_many, ordering: Ordering, in_loop):
+    """Print the Cholesky figures for one ordering; return factor and in-loop solve times."""
+    print(f"supernodal Cholesky (wingstore.solvers.cholesky), ordering {ordering.name}")
+    t_an = _best(lambda: analyse(a, ordering), repeat=5, number=1)
+    sym = analyse(a, ordering)
+    _line("symbolic analysis (ordering included, once per pattern)", t_an)
+    t_an_o = _best(lambda: analyse(a, sym.perm), repeat=5, number=1)
+    _line("symbolic analysis with the ordering given", t_an_o)
+    t_f = _best(lambda: factor(sym, a.data))
+    fac = factor(sym, a.data)
+    _line("numeric factorisation", t_f, 8e-3)
+    t_s = _best(lambda: solve(fac, b), repeat=30, number=5)
+    _line("solve, one right-hand side (isolated)", t_s, 0.4e-3)
+    t_si = _interleaved(lambda: solve(fac, b), in_loop)
+    _line("solve, after a model.internal(q) call (in-loop)", t_si, 0.4e-3)
+    t_sm = _best(lambda: solve(fac, b_many), repeat=5, number=1)
+    _line(f"solve, {b_many.shape[1]} right-hand sides", t_sm)
+    res = np.linalg.norm(a @ solve(fac, b) - b) / np.linalg.norm(b)
+    ncols = np.diff(sym.first)
+    print(
+        f"       nnz(L) = {sym.nnz_l}, stored {sym.nnz_stored} ({sym.n_super} supernodes, "
+        f"widths {ncols.min()}..{ncols.max()}), flops sum c_j^2 = {sym.flops / 1e6:.1f} M, "
+        f"residual {res:.1e}"
+    )
+    return t_f, t_si, sym
+
+
 def main() -> None:
     model = build_structure(Case())
     phi = natural_modes(model, 1).shapes[:, 0]
@@ -85,30 +114,17 @@ def main() -> None:
     def in_loop():
         model.internal(q)
 
-    print("supernodal Cholesky (wingstore.solvers.cholesky)")
-    t_an = _best(lambda: analyse(a), repeat=5, number=1)
-    sym = analyse(a)
-    _line("symbolic analysis (ordering included, once per pattern)", t_an)
-    t_an_o = _best(lambda: analyse(a, ordering=sym.perm), repeat=5, number=1)
-    _line("symbolic analysis with a given ordering", t_an_o)
-    t_f = _best(lambda: factor(sym, a.data))
-    fac = factor(sym, a.data)
-    _line("numeric factorisation", t_f, 8e-3)
-    t_s = _best(lambda: solve(fac, b), repeat=30, number=5)
-    _line("solve, one right-hand side (isolated)", t_s, 0.4e-3)
-    t_si = _interleaved(lambda: solve(fac, b), in_loop)
-    _line("solve, after a model.internal(q) call (in-loop)", t_si, 0.4e-3)
-    t_sm = _best(lambda: solve(fac, b_many), repeat=5, number=1)
-    _line("solve, 64 right-hand sides", t_sm)
+    t_best_f, t_best_si, sym = _cholesky_figures(a, b, b_many, Ordering.SUPERLU_MMD, in_loop)
+    _cholesky_figures(a, b, b_many, Ordering.MINIMUM_DEGREE, in_loop)
     t_sym = _best(lambda: sym.is_symmetric(a.data), repeat=10, number=5)
-    _line("exact symmetry test of the data", t_sym)
-    res = np.linalg.norm(a @ solve(fac, b) - b) / np.linalg.norm(b)
-    ncols = np.diff(sym.first)
-    print(
-        f"       nnz(L) = {sym.nnz_l}, stored {sym.nnz_stored} ({sym.n_super} supernodes, "
-        f"widths {ncols.min()}..{ncols.max()}), flops sum c_j^2 = {sym.flops / 1e6:.1f} M, "
-        f"residual {res:.1e}"
-    )
+    _line("exact symmetry test of the data (transpose permutation)", t_sym)
+
+    print("solvers._linalg.factorize (Cholesky path, our minimum degree)")
+    t_fz = _best(lambda: factorize(a), repeat=5, number=1)
+    _line("factorize(A): symmetry test, analysis, factorisation", t_fz)
+    f0 = factorize(a)
+    t_fl = _best(lambda: factorize(a, like=f0), repeat=10, number=1)
+    _line("factorize(A, like=previous): factorisation only", t_fl, 8e-3)
 
     print("SuperLU (splu, MMD_AT_PLUS_A, symmetric mode)")
 
@@ -136,8 +152,9 @@ def main() -> None:
     _line("solve, after a model.internal(q) call (in-loop)", t_lusi)
     print(f"       nnz(L) = {lu.L.nnz}, nnz(L + U) = {lu.L.nnz + lu.U.nnz}")
     print(
-        f"speed-up: factorisation {t_luo / t_f:.1f}x (given ordering), "
-        f"in-loop solve {t_lusi / t_si:.1f}x"
+        f"speed-up (same ordering): factorisation {t_luo / t_best_f:.1f}x, "
+        f"in-loop solve {t_lusi / t_best_si:.1f}x; factorize(A) {t_lu / t_fz:.1f}x, "
+        f"factorize(A, like=) {t_luo / t_fl:.1f}x"
     )
     print(f"load average {os.getloadavg()} (figures unreliable when > 1 on 2 cores)")
 
