@@ -550,8 +550,9 @@ class Ordering(Enum):
     ``SUPERLU_MMD``: SuperLU's multiple minimum degree of ``A^T + A`` (Liu 1985, as
     ``splu(permc_spec="MMD_AT_PLUS_A")`` computes it), at the price of one SuperLU
     factorisation. On the structural effective matrix of the default case (n = 4267)
-    SuperLU's gives 460 k entries in ``L`` and 72 M flops, ours 486 k and 82 M
-    (benchmarks/bench_cholesky.py).
+    SuperLU's gives 460 k entries in ``L`` and 72 M flops, ours 449 k and 66 M
+    (benchmarks/bench_cholesky.py); on plain 2-D grid Laplacians (no supervariables)
+    ours has up to 10 % more fill.
     """
 
     MINIMUM_DEGREE = "minimum_degree"
@@ -661,6 +662,20 @@ def _supervariables(n: int, cp: np.ndarray, ri: np.ndarray) -> tuple[np.ndarray,
                     sv[jb] = ng
             ng += 1
         k = k2
+    # number the groups by decreasing first column: the minimum-degree scan then breaks
+    # ties towards the highest original index (as the LIFO degree lists of Liu's MMD
+    # do); on the structural matrix this gives 449 k entries in L against 486 k for an
+    # arbitrary numbering (SuperLU's MMD: 460 k)
+    first_col = np.full(ng, n, np.int64)
+    for j in range(n):
+        if j < first_col[sv[j]]:
+            first_col[sv[j]] = j
+    rank = np.empty(ng, np.int64)
+    order_g = np.argsort(-first_col)
+    for t in range(ng):
+        rank[order_g[t]] = t
+    for j in range(n):
+        sv[j] = rank[sv[j]]
     return sv, ng
 
 
@@ -802,7 +817,7 @@ def minimum_degree(a: sp.spmatrix | sp.sparray) -> IntArray:
     Columns with identical patterns (the freedoms of a node) are compressed into
     supervariables first; the elimination graph of the supervariables is kept as a
     dense boolean matrix, so this is for up to :data:`MAX_SUPERVARIABLES`
-    supervariables (4267 freedoms, 713 supervariables: ~1.5 ms). Larger patterns
+    supervariables (4267 freedoms, 713 supervariables: ~3 ms). Larger patterns
     fall back to :func:`superlu_ordering`.
 
     Returns
@@ -879,9 +894,9 @@ def analyse(
         ``data`` of that CSC.
     ordering : ndarray (n,) of int, or Ordering, optional
         Fill-reducing ordering ``p`` (``A[p][:, p]`` is factorised), or the method to
-        compute it; default :attr:`Ordering.SUPERLU_MMD` (the least fill on the
-        structural matrices). It is refined by the postorder of the elimination tree
-        (same fill).
+        compute it; default :attr:`Ordering.MINIMUM_DEGREE` (the least fill on the
+        structural matrices, and ~10x cheaper than SuperLU's). It is refined by the
+        postorder of the elimination tree (same fill).
     relaxation : Relaxation, optional
         Supernode amalgamation limits (default :class:`Relaxation`).
     tperm : ndarray (nnz,) of int64, optional
@@ -936,7 +951,7 @@ def _analyse(
     n = csc.shape[0]
     rel = Relaxation() if relaxation is None else relaxation
     if ordering is None:
-        ordering = Ordering.SUPERLU_MMD
+        ordering = Ordering.MINIMUM_DEGREE
     if n == 0:
         p0 = np.zeros(0, np.int64)
     elif ordering is Ordering.SUPERLU_MMD:
