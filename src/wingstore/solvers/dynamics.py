@@ -424,9 +424,6 @@ def step(
     v_base = v0 + dt * (1.0 - gamma) * a0
     ma0 = matvec(problem.mass, a0)
     cv0 = matvec(problem.damping, v0)
-    lhs_mc = problem.mass * ((1.0 - am) * c_a)
-    if problem.damping is not None:
-        lhs_mc = add(lhs_mc, problem.damping, (1.0 - af) * c_v)
     evaluated: list[tuple[np.ndarray, np.ndarray]] = []
 
     def kinematics(q1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -458,6 +455,9 @@ def step(
                 k_eff = add(k_eff, ext.df_dq, -1.0)
                 k_eff = add(k_eff, ext.df_dv, -c_v)
                 k_eff = add(k_eff, ext.df_da, -c_a)
+            lhs_mc = problem.mass * ((1.0 - am) * c_a)  # formed only when factorised
+            if problem.damping is not None:
+                lhs_mc = add(lhs_mc, problem.damping, (1.0 - af) * c_v)
             return add(lhs_mc, k_eff, 1.0 - af)
 
         evaluated.append((q1.copy(), g1))

@@ -276,10 +276,12 @@ def _iterate(
         return x, info(False, "non-finite residual at the initial guess")
     if res[0] <= opts.atol + opts.rtol * ref:
         return x, info(True, "initial guess satisfies the residual tolerance")
+    last = factorization  # the newest factorisation, whose analysis a refactorisation reuses
     for _ in range(opts.max_iter):
         if fac is None or not opts.modified:
             try:
-                fac = factorize(jac() if callable(jac) else jac)
+                fac = factorize(jac() if callable(jac) else jac, like=last)
+                last = fac
             except SolverError as exc:
                 return x, info(False, f"Jacobian factorisation failed: {exc}")
         dx = -np.asarray(fac.solve(r), dtype=float).reshape(-1)
