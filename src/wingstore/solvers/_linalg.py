@@ -174,7 +174,10 @@ def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorizat
             return None
     if sym is None:
         s_csc = csc if skew is None else sp.csc_matrix((s_data, csc.indices, csc.indptr))
-        sym = analyse(s_csc, Ordering.MINIMUM_DEGREE, tperm=tperm)
+        try:
+            sym = analyse(s_csc, Ordering.MINIMUM_DEGREE, tperm=tperm)
+        except NotPositiveDefinite:  # SuperLU's ordering (very large patterns) failed
+            return None
     try:
         chol = cholesky_factor(sym, s_data)
     except NotPositiveDefinite:
@@ -215,31 +218,36 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
         identity (one sparse factorisation plus ``m`` back-substitutions and an
         ``(m, m)`` dense LU). Sparse matrices are converted to canonical CSC.
         If exactly symmetric (pattern and values, compared through the
-        transpose permutation of the pattern, ~1.5 ms at n = 4267) they are
-        factorised by the supernodal Cholesky of
+        transpose permutation of the pattern, ~1.5 ms at n = 4267) and positive
+        definite they are factorised by the supernodal Cholesky of
         :mod:`wingstore.solvers.cholesky` with our minimum-degree ordering
-        (analysis ~9 ms, numeric factorisation ~4.5 ms, solve ~0.35 ms on the
-        structural effective matrix, n = 4267, against 27 ms and 0.47 ms for
-        SuperLU; benchmarks/bench_cholesky.py); if not symmetric, or not positive
-        definite, with SuperLU (``splu``) in symmetric mode with the minimum-degree
-        ordering of ``A^T + A`` (``MMD_AT_PLUS_A``: structural matrices are
-        structurally symmetric; on a 4212-DOF shell-like stiffness it halves the
-        fill and is 3.5x faster than the COLAMD default), then with partial
-        pivoting if a diagonal pivot vanishes. Dense ones with LAPACK ``getrf``.
+        (analysis ~9 ms, numeric factorisation ~4.5 ms, solve ~0.32 ms on the
+        structural effective matrix, n = 4267, against 27 ms and 0.46 ms for
+        SuperLU; benchmarks/bench_cholesky.py). If structurally symmetric with a
+        skew-symmetric part on at most :data:`MAX_SKEW_FREEDOMS` freedoms (the
+        coupled effective matrix: the store's aerodynamic damping, 2 freedoms),
+        by the Cholesky of the symmetric part and the Woodbury identity
+        (:func:`_cholesky_path`). Otherwise, or if not positive definite, with
+        SuperLU (``splu``) in symmetric mode with the minimum-degree ordering of
+        ``A^T + A`` (``MMD_AT_PLUS_A``: structural matrices are structurally
+        symmetric; on a 4212-DOF shell-like stiffness it halves the fill and is
+        3.5x faster than the COLAMD default), then with partial pivoting if a
+        diagonal pivot vanishes. Dense ones with LAPACK ``getrf``.
 
     like : Factorization, optional
         An earlier factorisation of a sparse matrix with the same pattern. If it
         is a Cholesky factorisation (:attr:`Factorization.symbolic`) of exactly
         the pattern of ``a`` (same ``indptr`` and ``indices`` of the canonical
-        CSC form) and ``a`` is exactly symmetric (checked through the transpose
-        permutation of the symbolic analysis, ~0.15 ms), only the numeric
-        Cholesky factorisation is done. Otherwise its ordering
-        (:attr:`Factorization.ordering`) is reused by SuperLU, which skips the
-        minimum-degree pass and gives a faster solve (0.43 against 0.61 ms on
-        the seed's model at rest), if the number of stored entries matches
-        (sums of sparse matrices drop the exact zeros of a flat plate's
-        membrane-bending coupling, so the pattern at rest is smaller than when
-        deformed). Falls back to the default path if a pivot vanishes.
+        CSC form), its symbolic analysis is reused: only the symmetry test
+        (~0.15 ms, through its transpose permutation) and the numeric Cholesky
+        factorisation are done (~4.5 ms at n = 4267). Otherwise (or if ``a`` is
+        not positive definite) its ordering (:attr:`Factorization.ordering`) is
+        reused by SuperLU, which skips the minimum-degree pass and gives a
+        faster solve (0.43 against 0.61 ms on the seed's model at rest), if the
+        number of stored entries matches (sums of sparse matrices drop the exact
+        zeros of a flat plate's membrane-bending coupling, so the pattern at rest
+        is smaller than when deformed). Falls back to the default path if a
+        pivot vanishes.
 
     Returns
     -------
