@@ -285,3 +285,21 @@ def test_symmetric_analysis_and_transpose_permutation():
     b.data[np.flatnonzero(~(b.indices == np.repeat(np.arange(50), np.diff(b.indptr))))[0]] *= 1.5
     assert symmetric_analysis(b) is None
     assert symmetric_analysis(u) is None
+
+
+def test_right_hand_side_shapes():
+    """``b`` of shape (n,), (n, 1), (n, 0) and a Fortran-ordered (n, k): the solution has
+    the shape of ``b`` and equals the column-by-column solve to 1e-14 relative."""
+    a = _grid_blocks(4, 4, 8)
+    fac = cholesky(a)
+    n = a.shape[0]
+    rng = np.random.default_rng(2)
+    bk = np.asfortranarray(rng.standard_normal((n, 5)))
+    cols = np.column_stack([solve(fac, bk[:, j]) for j in range(5)])
+    xk = solve(fac, bk)
+    assert xk.shape == (n, 5)
+    assert np.linalg.norm(xk - cols) <= 1e-14 * np.linalg.norm(cols)
+    x1 = solve(fac, bk[:, :1])
+    assert x1.shape == (n, 1)
+    assert np.linalg.norm(x1[:, 0] - cols[:, 0]) <= 1e-14 * np.linalg.norm(cols[:, 0])
+    assert solve(fac, np.zeros((n, 0))).shape == (n, 0)

@@ -1479,9 +1479,9 @@ def solve(f: CholeskyFactor, b: np.ndarray) -> np.ndarray:
     if b.shape[0] != s.n or b.ndim not in (1, 2):
         raise ValueError(f"right-hand side must have shape ({s.n},) or ({s.n}, k), got {b.shape}")
     y = np.ascontiguousarray(b[s.perm])
-    if b.ndim == 1:
-        _solve1(s.first, s.rptr, s.rows, s.xptr, f.lx, y)
-    else:
+    if b.ndim == 1 or b.shape[1] == 1:  # one right-hand side: the vectorised loops
+        _solve1(s.first, s.rptr, s.rows, s.xptr, f.lx, y.reshape(-1))
+    elif b.shape[1] > 1:
         _solve2(_GEMM, _TRSM, s.first, s.rptr, s.rows, s.xptr, f.lx, y)
     x = np.empty_like(y)
     x[s.perm] = y
