@@ -5,19 +5,24 @@ step (``c_a M + c_v C + K_t(q)``), whose pattern is fixed for a whole run
 (:attr:`wingstore.structure.model.StructureModel.pattern`) while the values
 change at every refresh. The work is split accordingly:
 
-* :func:`analyse` (once per pattern): fill-reducing ordering, elimination tree
-  and its postorder, column counts of ``L`` from the row subtrees, fundamental
-  supernodes and their relaxed amalgamation, the row structure of every
-  supernode, the scatter map from the input CSC ``data`` into the factor's
-  storage, and the transpose permutation of the pattern (for a cheap exact
-  symmetry test, :meth:`CholeskySymbolic.is_symmetric`).
+* :func:`analyse` (once per pattern): fill-reducing ordering (our multiple
+  minimum degree on the supervariables, :func:`minimum_degree`, or SuperLU's),
+  elimination tree and its postorder, column counts of ``L`` from the row
+  subtrees, fundamental supernodes and their relaxed amalgamation, the row
+  structure of every supernode, the scatter map from the input CSC ``data``
+  into the factor's storage, and the transpose permutation of the pattern (for
+  a cheap exact symmetry test, :meth:`CholeskySymbolic.is_symmetric`).
 * :func:`factor` (every refresh): the numeric left-looking supernodal
-  factorisation, dense block updates through BLAS ``gemm`` (``np.dot``),
-  dense Cholesky of the diagonal blocks through LAPACK ``potrf``
-  (``np.linalg.cholesky``), triangular solves of the off-diagonal blocks in
-  numba loops.
-* :func:`solve`: supernodal forward and back substitution, one or several
-  right-hand sides, permutations included.
+  factorisation: dense block updates by BLAS ``dgemm``, dense Cholesky of the
+  diagonal blocks by LAPACK ``dpotrf``, the rows below by ``dtrsm`` (the
+  Fortran routines scipy ships, called from numba through function pointers).
+* :func:`solve`: supernodal forward and back substitution, permutations
+  included; one right-hand side in vectorised numba loops, several by BLAS.
+
+On the structural effective matrix of the default case (n = 4267, 218 k
+entries): analysis ~9 ms, factorisation ~4.5 ms (66 M flops), solve ~0.32 ms
+(~0.75 ms when the factor has been evicted from the caches), against 25-29 ms
+and 0.46 ms for SuperLU (benchmarks/bench_cholesky.py, one thread).
 
 Sources (algorithms read, no code copied):
 
@@ -31,7 +36,11 @@ Sources (algorithms read, no code copied):
   indices.
 - Y. Chen, T. A. Davis, W. W. Hager, S. Rajamanickam, "CHOLMOD, supernodal
   sparse Cholesky factorization and update/downdate", ACM TOMS 35 (2008):
-  relaxed supernode amalgamation (the ``nrelax``/``zrelax`` rule).
+  relaxed supernode amalgamation (the ``nrelax``/``zrelax`` rule), column-major
+  supernodal storage.
+- A. George and J. W. H. Liu, "The evolution of the minimum degree ordering
+  algorithm", SIAM Review 31 (1989) 1-19; J. W. H. Liu, "Modification of the
+  minimum-degree algorithm by multiple elimination", ACM TOMS 11 (1985) 141-153.
 
 Storage: supernode ``s`` holds columns ``first[s] .. first[s+1]-1`` of ``L``
 (in the permuted, postordered numbering) and the rows ``rows[rptr[s]:rptr[s+1]]``
