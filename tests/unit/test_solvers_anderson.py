@@ -42,3 +42,41 @@ def test_anderson_on_a_linear_map_terminates_like_gmres() -> None:
         f = -p_inv @ (a @ x - b)
         assert np.array_equal(Anderson(0).update(x, f), f)
         x = x + f
+
+
+def test_history_carries_secant_pairs_to_the_next_solve() -> None:
+    """Maps that differ by a constant, ``x -> x - P^-1 (A x - b_k)``, have the same
+    difference pairs; a solve started with the previous solve's history
+    (:attr:`Anderson.history`) therefore begins with the secant information already
+    in place (Walker & Ni 2011, eq. 2.1: the least-squares problem only involves the
+    differences). Checked on a 6 x 6 SPD system with a damped Jacobi map: with the 6
+    pairs of a first solve carried (they span the space), the second solve's first
+    update is a Newton step, so its relative residual is below 1e-10 after one
+    iteration, where a fresh history is still above 1e-4 after two; the history round-trips
+    (oldest first) and an empty one is a fresh start."""
+    rng = np.random.default_rng(5)
+    m = rng.normal(size=(6, 6))
+    a = m @ m.T + 0.5 * np.eye(6)
+    p_inv = np.diag(1.0 / np.diag(a)) * 0.5
+
+    def solve(hist: Anderson, b: np.ndarray, n_iter: int) -> list[float]:
+        x = np.zeros(6)
+        res = []
+        for _ in range(n_iter):
+            r = a @ x - b
+            res.append(float(np.linalg.norm(r) / np.linalg.norm(b)))
+            x = x + hist.update(x, -p_inv @ r)
+        return res
+
+    first = Anderson(6)
+    solve(first, rng.normal(size=6), 7)  # 6 pairs, before round-off shrinks them
+    h = first.history
+    assert h.shape == (2, 6, 6)
+    again = Anderson(6, h)
+    assert np.array_equal(again.history, h)
+    b2 = rng.normal(size=6)
+    carried = solve(again, b2, 4)
+    fresh = solve(Anderson(6), b2, 4)
+    assert carried[1] < 1e-10
+    assert fresh[2] > 1e-4
+    assert Anderson(3, np.zeros((2, 0, 0))).history.shape == (2, 0, 0)

@@ -168,6 +168,7 @@ def _state_arrays(state: mc.CoupledState) -> dict[str, np.ndarray]:
         "f_aero": state.f_aero,
         "q_ref": state.q_ref,
         "q_ref_aero": state.q_ref_aero,
+        "secant": state.secant,
         "gamma_wake": state.aero.gamma_wake,
         "gamma_bound": state.aero.gamma_bound,
         "scalars": np.array([state.t, state.work, state.dissipated]),
@@ -180,8 +181,19 @@ def _state_from_arrays(a: dict[str, np.ndarray]) -> mc.CoupledState:
     n, na = (int(x) for x in a["counters"])
     aero = UVLMState(a["gamma_wake"], a["gamma_bound"], na)
     return mc.CoupledState(
-        n, t, a["q"], a["v"], a["a"], aero, a["g"], a["f_aero"], work, diss, a["q_ref"],
+        n,
+        t,
+        a["q"],
+        a["v"],
+        a["a"],
+        aero,
+        a["g"],
+        a["f_aero"],
+        work,
+        diss,
+        a["q_ref"],
         a["q_ref_aero"],
+        a["secant"] if "secant" in a else np.zeros((2, 0, 0)),
     )
 
 

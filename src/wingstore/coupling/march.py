@@ -35,7 +35,7 @@ After convergence the wake is convected (the TE circulation is shed) by
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
@@ -167,6 +167,11 @@ class CoupledState:
         Where the sparse part of the frozen effective matrix was formed.
     q_ref_aero : ndarray (n_dof,)
         Where its dense aerodynamic Woodbury correction was formed.
+    secant : ndarray (2, m, n_dof)
+        The Anderson difference pairs of the last step's solve (monolithic; m = 0
+        for none), carried into the next step's solve with the same frozen matrix
+        (:attr:`wingstore.solvers.anderson.Anderson.history`): 4.0 -> 3.4
+        corrections a step at 20 m/s on the seed's model (benchmarks/bench_coupled.py).
     """
 
     n: int
@@ -181,6 +186,7 @@ class CoupledState:
     dissipated: float
     q_ref: np.ndarray
     q_ref_aero: np.ndarray
+    secant: np.ndarray = field(default_factory=lambda: np.zeros((2, 0, 0)))
 
 
 @dataclass(frozen=True)
@@ -433,16 +439,16 @@ def step(
             return f_w
         return lin["f_w"] + op.solver.gt @ (op.aero_jacobian @ (uz - lin["uz"]))
 
-    def newton(q: np.ndarray, f_w_fixed: np.ndarray | None, label: str):
+    def newton(q: np.ndarray, f_w_fixed: np.ndarray | None, label: str, history=None):
         """Modified Newton on the step residual with Anderson mixing, the aero load
         recomputed at each iterate (monolithic) or frozen at ``f_w_fixed`` (a partitioned
         structural solve). Returns the solution, its relative residual, its wing load and
         its ``g``."""
-        nonlocal op, refreshed, newton_total
+        nonlocal op, refreshed, newton_total, secant
         r_first = None
         r_prev = np.inf
         res = np.inf
-        hist = Anderson(settings.anderson_depth)
+        hist = secant = Anderson(settings.anderson_depth, history)
         for it in range(settings.max_newton + 1):
             f_w = wing_load_at(q) if f_w_fixed is None else f_w_fixed
             r, g1, ref = residual(q, f_w)
@@ -457,7 +463,7 @@ def step(
                 fail(f"{label} Newton did not converge (relative residual {res:.3e})")
             if it > 0 and it % settings.refresh_after == 0:
                 op, refreshed = refresh_operator(system, settings, op, q), True
-                hist = Anderson(settings.anderson_depth)
+                hist = secant = Anderson(settings.anderson_depth)  # pairs of the old matrix
             # the aerodynamic (Woodbury) part of the operator for the first correction,
             # which removes the predictor's aerodynamic error, and whenever the last
             # correction contracted slowly; otherwise the structural factor alone
@@ -475,9 +481,10 @@ def step(
                 break
         return q, res, f_w, g1
 
+    secant: Anderson | None = None
     if settings.coupling is Coupling.MONOLITHIC:
         subits = 1
-        q1, res, f_w, g1 = newton(q1, None, "coupled")
+        q1, res, f_w, g1 = newton(q1, None, "coupled", state.secant)
     else:
         omega = 1.0
         r_prev = None
@@ -522,8 +529,25 @@ def step(
     diss = state.dissipated + 0.5 * float(dq @ (system.struct_damping @ (v0 + v1)))
     if not (np.all(np.isfinite(q1)) and np.isfinite(work)):
         fail("non-finite state")
+    carried = (
+        secant.history
+        if secant is not None and settings.coupling is Coupling.MONOLITHIC
+        else np.zeros((2, 0, 0))
+    )
     new = CoupledState(
-        state.n + 1, t1, q1, v1, a1, aero1, g1, f_tot, work, diss, op.q_ref, op.q_ref_aero
+        state.n + 1,
+        t1,
+        q1,
+        v1,
+        a1,
+        aero1,
+        g1,
+        f_tot,
+        work,
+        diss,
+        op.q_ref,
+        op.q_ref_aero,
+        carried,
     )
     return new, StepInfo(subits, newton_total, refreshed, res, f_p), op
 

@@ -17,7 +17,8 @@ class Anderson:
     this removes them in a few iterations, where plain modified Newton contracts
     by a constant factor per iteration. Mutable, and meant to live for one
     nonlinear solve only (nothing is carried across time steps, so checkpoints
-    stay bit-identical).
+    stay bit-identical unless the history is saved with the state: see
+    :attr:`history`).
 
     The least-squares problem is solved through its ``(m, m)`` normal equations,
     ``m <= depth``, with the pseudo-inverse of the Gram matrix (eigenvalues below
@@ -25,7 +26,7 @@ class Anderson:
     differences are kept in ``(m, n)`` arrays updated in place.
     """
 
-    def __init__(self, depth: int) -> None:
+    def __init__(self, depth: int, history: np.ndarray | None = None) -> None:
         self.depth = depth
         self.x_prev: np.ndarray | None = None
         self.f_prev: np.ndarray | None = None
@@ -33,6 +34,29 @@ class Anderson:
         self._df: np.ndarray | None = None  # (depth, n) ring of update differences
         self._m = 0  # stored pairs
         self._next = 0  # ring slot of the next pair
+        if history is not None and depth > 0 and history.size:
+            m = min(history.shape[1], depth)
+            self._dx = np.empty((depth, history.shape[2]))
+            self._df = np.empty((depth, history.shape[2]))
+            self._dx[:m] = history[0, -m:]
+            self._df[:m] = history[1, -m:]
+            self._m, self._next = m, m % depth
+
+    @property
+    def history(self) -> np.ndarray:
+        """The stored difference pairs, oldest first: (2, m, n) with ``[0]`` the
+        iterate differences and ``[1]`` the update differences (m = 0: none).
+
+        ``Anderson(depth, history)`` starts a new solve with them: for a sequence of
+        fixed-point maps that differ by constants (the modified-Newton maps of
+        successive time steps with the same frozen matrix), the differences stay
+        secant information of the map's Jacobian, so the first update of the next
+        solve is already mixed.
+        """
+        if self._m == 0 or self._dx is None:
+            return np.zeros((2, 0, 0))
+        order = (np.arange(self._m) + (self._next - self._m)) % self.depth
+        return np.stack([self._dx[order], self._df[order]])
 
     def update(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
         """The step to take from ``x`` given the plain update ``f``."""
