@@ -402,8 +402,18 @@ def step(
         The state before step n + 1 (wake shifted, TE circulation shed) and
         the circulation and panel forces of step n.
     """
+    return advance(model, state, solve_bound(model, state.gamma_wake, w, wake_w))
+
+
+def advance(model: UVLMModel, state: UVLMState, g: np.ndarray) -> tuple[UVLMState, StepInfo]:
+    """The second half of :func:`step` for a known bound circulation ``g`` (n_rings,)
+    of step n: panel forces, then the wake shifted and the TE circulation shed.
+
+    A coupled step that already has the step's circulation from an exact linear
+    update of the lattice solution (the lattice is linear in the normalwash at a
+    fixed wake) uses this instead of solving again.
+    """
     fl = model.flow
-    g = solve_bound(model, state.gamma_wake, w, wake_w)
     f = panel_forces(
         model.lattice,
         fl.density,

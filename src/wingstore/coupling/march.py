@@ -39,6 +39,7 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 
 from wingstore.aero.uvlm import (
@@ -48,6 +49,7 @@ from wingstore.aero.uvlm import (
     solve_bound,
     wake_normalwash,
 )
+from wingstore.aero.uvlm import advance as uvlm_advance
 from wingstore.aero.uvlm import step as uvlm_step
 from wingstore.coupling.lowrank import LowRankSolver, lowrank_factorize
 from wingstore.coupling.system import AeroelasticSystem
@@ -224,6 +226,7 @@ class Operator:
     aero_jacobian: np.ndarray | None = None
     linear_part: object = None
     linear_compact: object = None
+    gamma_jacobian: np.ndarray | None = None
 
 
 def _coefficients(settings: MarchSettings, dt: float) -> tuple[float, float, float, float]:
@@ -309,7 +312,18 @@ def build_operator(
         z = np.zeros((0, 0))
     atol = system.structure.force_roundoff()
     solver = lowrank_factorize(k_eff, system.g, z)
-    return Operator(q_ref.copy(), solver, atol, q_ref.copy(), jac, linear, linear_compact)
+    gamma_jac = None
+    if settings.coupling is Coupling.MONOLITHIC:
+        # d Gamma / d uz (n_rings, n_wing) at a fixed wake, the plate velocity following
+        # through the Newmark relation (d vz = c_v d uz): Gamma = -A_b^-1 (w + A_w G_w),
+        # w = U (alpha - Hx uz) - H vz  =>  d Gamma = A_b^-1 (U Hx + c_v H) d uz
+        itf = system.interface
+        gamma_jac = sla.lu_solve(
+            system.uvlm.lu, system.velocity * itf.hx_col + c_v * itf.h_col, check_finite=False
+        )
+    return Operator(
+        q_ref.copy(), solver, atol, q_ref.copy(), jac, linear, linear_compact, gamma_jac
+    )
 
 
 def _force_jacobian(system: AeroelasticSystem) -> np.ndarray:
@@ -346,9 +360,16 @@ def aero_load(
     """
     w = system.normalwash(q, v, alpha)
     gamma = solve_bound(system.uvlm, aero.gamma_wake, w, wake_w)
-    fl = system.uvlm.flow
-    f = panel_forces(system.uvlm.lattice, fl.density, fl.velocity, fl.dt, gamma, aero.gamma_bound)
+    f = _panel_loads(system, gamma, aero)
     return f, system.wing_load(f)
+
+
+def _panel_loads(system: AeroelasticSystem, gamma: np.ndarray, aero: UVLMState) -> np.ndarray:
+    """Panel normal forces (n_rings,) [N] of the bound circulation ``gamma``."""
+    fl = system.uvlm.flow
+    return panel_forces(
+        system.uvlm.lattice, fl.density, fl.velocity, fl.dt, gamma, aero.gamma_bound
+    )
 
 
 def total_aero_load(
@@ -434,8 +455,11 @@ def step(
         uz = system.g @ q
         if not lin or op.aero_jacobian is None:
             v1, _ = kin(q)
-            _, f_w = aero_load(system, state.aero, q, v1, alpha1, wake_w)
-            lin.update(uz=uz, f_w=f_w)
+            gamma = solve_bound(
+                system.uvlm, state.aero.gamma_wake, system.normalwash(q, v1, alpha1), wake_w
+            )
+            f_w = system.wing_load(_panel_loads(system, gamma, state.aero))
+            lin.update(uz=uz, f_w=f_w, gamma=gamma)
             return f_w
         return lin["f_w"] + op.solver.gt @ (op.aero_jacobian @ (uz - lin["uz"]))
 
@@ -520,8 +544,14 @@ def step(
         _, g1, _ = residual(q1, f_w)
 
     v1, a1 = kin(q1)
-    w1 = system.normalwash(q1, v1, alpha1)
-    aero1, aero_info = uvlm_step(system.uvlm, state.aero, w1, wake_w)
+    if lin and op.gamma_jacobian is not None:
+        # the step's circulation by the exact linear update of the first iterate's
+        # lattice solution (no second solve)
+        gamma1 = lin["gamma"] + op.gamma_jacobian @ (system.g @ q1 - lin["uz"])
+        aero1, aero_info = uvlm_advance(system.uvlm, state.aero, gamma1)
+    else:
+        w1 = system.normalwash(q1, v1, alpha1)
+        aero1, aero_info = uvlm_step(system.uvlm, state.aero, w1, wake_w)
     f_p = aero_info.forces
     f_tot = total_aero_load(system, f_w, q1, v1, a1)
     dq = q1 - q0
