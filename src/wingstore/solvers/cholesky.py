@@ -438,10 +438,40 @@ def _transpose(
 @njit(cache=True)
 def _transpose_positions(n: int, indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     """``tperm[k]``: position of the transposed entry ``(j, i)`` of entry ``k = (i, j)``
-    in a canonical CSC pattern, ``-1`` if absent (merge of column ``j`` of ``A`` and of
-    ``A^T``)."""
-    tp, ti, ts = _transpose(n, indptr, indices)
+    in a canonical CSC pattern, ``-1`` if absent.
+
+    Structurally symmetric patterns in one pass: visiting the columns ``j`` in order,
+    the transposes of the entries ``(i > j, j)`` are the entries of column ``i`` above
+    its diagonal, met in order (one cursor per column). Otherwise, a merge of each
+    column of ``A`` with that of ``A^T``."""
     tperm = np.full(indices.size, -1, np.int64)
+    cur = indptr[:n].copy()
+    symmetric = True
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            i = indices[k]
+            if i == j:
+                tperm[k] = k
+            elif i > j:
+                c = cur[i]
+                if c < indptr[i + 1] and indices[c] == j:
+                    tperm[k] = c
+                    tperm[c] = k
+                    cur[i] = c + 1
+                else:
+                    symmetric = False
+                    break
+        if not symmetric:
+            break
+    if symmetric:
+        for i in range(n):  # every entry above a diagonal must have been met
+            if cur[i] < indptr[i + 1] and indices[cur[i]] < i:
+                symmetric = False
+                break
+    if symmetric:
+        return tperm
+    tperm[:] = -1
+    tp, ti, ts = _transpose(n, indptr, indices)
     for j in range(n):
         q = tp[j]
         qe = tp[j + 1]
