@@ -303,3 +303,18 @@ def test_right_hand_side_shapes():
     assert x1.shape == (n, 1)
     assert np.linalg.norm(x1[:, 0] - cols[:, 0]) <= 1e-14 * np.linalg.norm(cols[:, 0])
     assert solve(fac, np.zeros((n, 0))).shape == (n, 0)
+
+
+def test_minimum_degree_missing_diagonal_entries():
+    """A pattern with structurally missing diagonal entries (an SPD matrix's pattern
+    with two diagonal entries removed from storage, then given to the ordering only)
+    gives the same minimum-degree ordering as the full pattern (the closed pattern
+    ``A + A^T + I`` is the same)."""
+    from wingstore.solvers.cholesky import minimum_degree
+
+    a = _grid_blocks(5, 5, 1)
+    coo = a.tocoo()
+    drop = (coo.row == coo.col) & np.isin(coo.row, [3, 40])
+    b = sp.csc_matrix((coo.data[~drop], (coo.row[~drop], coo.col[~drop])), shape=a.shape)
+    assert b.nnz == a.nnz - 2
+    np.testing.assert_array_equal(minimum_degree(b), minimum_degree(a))

@@ -875,7 +875,10 @@ def _minimum_degree_csc(csc: sp.csc_matrix, tperm: np.ndarray) -> IntArray:
     indptr = csc.indptr.astype(np.int64)
     indices = csc.indices.astype(np.int64)
     if np.all(tperm >= 0):  # structurally symmetric: A + A^T has the pattern of A
-        cp, ri = _add_diagonal(n, indptr, indices)
+        if np.count_nonzero(tperm == np.arange(tperm.size)) == n:  # full diagonal
+            cp, ri = indptr, indices
+        else:
+            cp, ri = _add_diagonal(n, indptr, indices)
     else:
         cp, ri = _closed_pattern(n, indptr, indices)
     sv, ng = _supervariables(n, cp, ri)
