@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from wingstore.solvers._linalg import Factorization, factorize
+from wingstore.solvers._linalg import FactorMethod, Factorization, factorize
 
 
 @dataclass(frozen=True)
@@ -87,8 +87,8 @@ def lowrank_factorize(k: sp.spmatrix, g: sp.csr_matrix, z: np.ndarray) -> LowRan
     z : ndarray (n_wing, n_wing), may be empty (0, 0) for a plain sparse solve
     """
     fac = factorize(k)
-    if fac.ordering is not None:  # again with the ordering: its solves are 30 % faster
-        fac = factorize(k, like=fac)
+    if fac.method is FactorMethod.SUPERLU_SYMMETRIC:
+        fac = factorize(k, like=fac)  # again with SuperLU's ordering: 30 % faster solves
     g = sp.csr_matrix(g)
     gt = sp.csr_matrix(g.T)
     if z.size == 0:
