@@ -114,32 +114,43 @@ def main() -> None:
     )
     s0 = initial_state(prob, 0.0, np.zeros(model.n), w1 * q, opts)
     dt = case.time.dt
+    fac_prev = None
     for _ in range(5):
-        s0, _ = step(prob, s0, dt, options=opts)
+        s0, info0 = step(prob, s0, dt, options=opts, factorization=fac_prev)
+        fac_prev = info0.factorization
     info_box = {}
 
     def one_step():
-        s1, info = step(prob, s0, dt, options=opts)
+        # full Newton: a fresh tangent and factorisation at every iteration; the previous
+        # step's factorisation is passed only for its symbolic analysis (fill-reducing
+        # ordering, supernodes), as integrate() does
+        s1, info = step(prob, s0, dt, options=opts, factorization=fac_prev)
         info_box["it"] = info.iterations
 
     t_step = _best(one_step, repeat=5, number=1)
-    _line(f"one Newmark step, dt = {dt:g} s ({info_box['it']} Newton iterations)", t_step, 15e-3)
+    _line(
+        f"one Newmark step, full Newton, 2 cm ({info_box['it']} Newton iterations)",
+        t_step,
+        15e-3,
+    )
 
     t_modes = _best(lambda: natural_modes(model, 10), repeat=3, number=1)
     _line("first 10 modes (tangent at rest + eigsh)", t_modes, 0.5, unit="s")
 
-    # where a full-Newton step goes: the tangent, the sparse LU of the effective matrix
-    # (the deformed shell pattern couples all six freedoms of neighbouring nodes: ~0.9 M
-    # entries of fill), the back-substitution
+    # where a full-Newton step goes: the tangent, the sparse factorisation of the effective
+    # matrix (supernodal Cholesky, wingstore.solvers.cholesky: the deformed shell pattern
+    # couples all six freedoms of neighbouring nodes, ~0.45 M entries in L), the
+    # back-substitution
     beta, gamma = 0.25, 0.5
     C = prob.damping
     _, K = model.internal(s0.q)
     J = (model.mass * (1.0 / (beta * dt * dt)) + C * (gamma / (beta * dt)) + K).tocsc()
-    t_lu = _best(lambda: factorize(J), repeat=5, number=1)
     fac = factorize(J)
+    t_lu = _best(lambda: factorize(J, like=fac), repeat=5, number=1)
     t_bs = _best(lambda: fac.solve(np.ones(model.n)), repeat=7, number=5)
     print(
-        f"       of which: sparse LU of the effective matrix {t_lu * 1e3:6.1f} ms, "
+        f"       of which: sparse {fac.method.value} of the effective matrix "
+        f"{t_lu * 1e3:6.1f} ms, "
         f"back-substitution {t_bs * 1e3:5.2f} ms, force + tangent {t_int * 1e3:5.2f} ms"
     )
 
