@@ -12,6 +12,8 @@ within ``cond(A) * 1e-13``.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 import scipy.linalg as sla
@@ -21,6 +23,7 @@ import scipy.sparse.linalg as spla
 from wingstore.errors import SolverError
 from wingstore.solvers.cholesky import (
     NotPositiveDefinite,
+    Precision,
     Relaxation,
     analyse,
     cholesky,
@@ -214,11 +217,11 @@ def test_fill_not_larger_than_superlu():
         assert _backward_error(a, x, np.ones(a.shape[0])) <= 1e-13
 
 
-def test_structural_matrix():
+@functools.cache
+def _structural_matrix() -> sp.csc_matrix:
     """The deformed structural effective matrix ``4/dt^2 M + 2/dt C + K_t(q)`` of the
     default case (first mode at 2 cm tip deflection, dt = 1 ms, as in
-    benchmarks/bench_structure.py): relative residual <= 1e-10, and the solution agrees
-    with SuperLU's to 1e-9 relative."""
+    benchmarks/bench_structure.py); n = 4267, diagonal 0.58 .. 3.1e8."""
     from wingstore.case import Case
     from wingstore.structure.model import build_structure, dynamic_problem, natural_modes
 
@@ -229,6 +232,14 @@ def test_structural_matrix():
     dt = 1e-3
     _, k = model.internal(q)
     a = (model.mass * (4 / dt**2) + prob.damping * (2 / dt) + k).tocsc()
+    a.sort_indices()
+    return a
+
+
+def test_structural_matrix():
+    """The structural effective matrix (:func:`_structural_matrix`): relative residual
+    <= 1e-10, and the solution agrees with SuperLU's to 1e-9 relative."""
+    a = _structural_matrix()
     fac = cholesky(a)
     rng = np.random.default_rng(0)
     b = rng.standard_normal((a.shape[0], 2))
@@ -318,3 +329,90 @@ def test_minimum_degree_missing_diagonal_entries():
     b = sp.csc_matrix((coo.data[~drop], (coo.row[~drop], coo.col[~drop])), shape=a.shape)
     assert b.nnz == a.nnz - 2
     np.testing.assert_array_equal(minimum_degree(b), minimum_degree(a))
+
+
+def test_single_precision_structural_matrix():
+    """Single precision (:attr:`Precision.SINGLE`) on the structural effective matrix
+    (:func:`_structural_matrix`, diagonal 0.58 .. 3.1e8): the factorisation is the same
+    float64 one (values bit-identical to the default's), the default solve is
+    bit-identical to the float64 kernel on those values (unchanged behaviour), and the
+    one-vector solve with the float32 copy of ``L`` differs from the float64 solution by
+    a relative 1e-9 .. 1e-4: the rounding of ``L`` to float32 (u_32 = 6e-8) perturbs
+    ``A`` by ``~u_32 |L||L^T|`` (Higham 2002, Thm 10.3) and the error is that times the
+    conditioning (~1e-7 measured; above 1e-9 shows the values really are float32, far
+    above the float64 solve's ~1e-13). Several right-hand sides use the float64 values:
+    the same solution as the default factor's to 1e-14."""
+    from wingstore.solvers.cholesky import _solve1
+
+    a = _structural_matrix()
+    sym = analyse(a)
+    f64 = factor(sym, a.data)
+    f32 = factor(sym, a.data, Precision.SINGLE)
+    assert f64.precision is Precision.DOUBLE and f32.precision is Precision.SINGLE
+    assert f64.lx32 is None and f32.lx32.dtype == np.float32
+    assert np.array_equal(f32.lx, f64.lx)
+    rng = np.random.default_rng(4)
+    b = rng.standard_normal(a.shape[0])
+    x64 = solve(f64, b)
+    y = np.ascontiguousarray(b[sym.perm])
+    _solve1(sym.first, sym.rptr, sym.rows, sym.xptr, f64.lx, y)
+    ref = np.empty_like(y)
+    ref[sym.perm] = y
+    assert np.array_equal(x64, ref)
+    x32 = solve(f32, b)
+    assert x32.dtype == np.float64 and x32.shape == b.shape
+    err = np.linalg.norm(x32 - x64) / np.linalg.norm(x64)
+    assert 1e-9 < err < 1e-4
+    # (n, 1): the one-vector path in single precision; (n, k): float64 values
+    np.testing.assert_array_equal(solve(f32, b[:, None])[:, 0], x32)
+    bk = rng.standard_normal((a.shape[0], 3))
+    xk64 = solve(f64, bk)
+    assert np.linalg.norm(solve(f32, bk) - xk64) <= 1e-14 * np.linalg.norm(xk64)
+    assert solve(f32, np.zeros((a.shape[0], 0))).shape == (a.shape[0], 0)
+
+
+def test_single_precision_iterative_refinement():
+    """Iterative refinement with the single-precision solve as the preconditioner and the
+    residual in float64, ``x <- x + L^{-T} L^{-1} (b - A x)``, on the structural
+    effective matrix: it contracts by the solve's relative error (~1e-7) an
+    iteration, so within 4 iterations (2 measured) the solution equals the float64
+    solve's to 1e-12 relative and its relative residual meets the float64 solve's
+    bound of :func:`test_structural_matrix` (<= 1e-10; the single-precision solve
+    alone: ~3e-4, the stiff in-plane freedoms); Higham 2002, §12.1, mixed-precision
+    refinement: the limiting accuracy is that of the precision of the residual."""
+    a = _structural_matrix()
+    sym = analyse(a)
+    f64 = factor(sym, a.data)
+    f32 = factor(sym, a.data, Precision.SINGLE)
+    rng = np.random.default_rng(6)
+    b = rng.standard_normal(a.shape[0])
+    x_ref = solve(f64, b)
+    x = np.zeros_like(b)
+    errs = []
+    for _ in range(4):
+        x = x + solve(f32, b - a @ x)
+        errs.append(np.linalg.norm(x - x_ref) / np.linalg.norm(x_ref))
+        if errs[-1] <= 1e-12:
+            break
+    assert errs[-1] <= 1e-12, errs
+    assert errs[0] > 1e-9  # the first iterate is the single-precision solve
+    assert np.linalg.norm(a @ x - b) <= 1e-10 * np.linalg.norm(b)
+    x1 = solve(f32, b)
+    assert np.linalg.norm(a @ x1 - b) > 1e-6 * np.linalg.norm(b)  # alone it is not exact
+
+
+@pytest.mark.parametrize("name", list(_cases()))
+def test_single_precision_small_cases(name):
+    """Single precision on the small patterns of :func:`_cases`: the one-vector solve's
+    normwise backward error is below 1e-6 (the float32 rounding of ``L``, u_32 = 6e-8,
+    times a small constant; Higham 2002, Thm 10.3), and two steps of iterative
+    refinement bring it to the float64 level (<= 1e-13)."""
+    a = _cases()[name]
+    n = a.shape[0]
+    fac = cholesky(a, precision=Precision.SINGLE)
+    b = np.random.default_rng(3).standard_normal(n)
+    x = solve(fac, b)
+    assert _backward_error(a, x, b) <= 1e-6
+    for _ in range(2):
+        x = x + solve(fac, b - a @ x)
+    assert _backward_error(a, x, b) <= 1e-13

@@ -18,11 +18,20 @@ change at every refresh. The work is split accordingly:
   Fortran routines scipy ships, called from numba through function pointers).
 * :func:`solve`: supernodal forward and back substitution, permutations
   included; one right-hand side in vectorised numba loops, several by BLAS.
+* Single precision (opt-in, :class:`Precision`): ``factor(sym, data,
+  Precision.SINGLE)`` also keeps a float32 copy of the factor's values (the
+  factorisation itself stays in float64); a one-vector solve then reads the
+  float32 values and accumulates in float64 (the vectors stay float64), which
+  halves the memory traffic of the solve. The solution is that of a matrix
+  within ``~u_32 |L| |L^T|`` of ``A`` (u_32 = 6e-8): relative error ~1e-7 on
+  the structural matrix, for preconditioning (modified Newton with the
+  residual in float64), not for exact solves.
 
 On the structural effective matrix of the default case (n = 4267, 218 k
 entries): analysis ~9 ms, factorisation ~4.5 ms (66 M flops), solve ~0.32 ms
 (~0.75 ms when the factor has been evicted from the caches), against 25-29 ms
-and 0.46 ms for SuperLU (benchmarks/bench_cholesky.py, one thread).
+and 0.46 ms for SuperLU (benchmarks/bench_cholesky.py, one thread); the
+single-precision solve ~0.28 ms (~0.6 ms evicted).
 
 Sources (algorithms read, no code copied):
 
@@ -70,6 +79,24 @@ Array = NDArray[np.float64]
 
 class NotPositiveDefinite(SolverError):
     """A pivot of the Cholesky factorisation is not positive (or not finite)."""
+
+
+class Precision(Enum):
+    """Precision of the factor's values read by a one-vector solve.
+
+    DOUBLE
+        float64 values: a backward-stable solve (Higham 2002, Thm 10.4).
+    SINGLE
+        A float32 copy of the float64 factor, read with float64 accumulation
+        and float64 vectors: half the memory traffic of a solve, the solution
+        of a matrix perturbed by ``~u_32 |L| |L^T|`` (u_32 = 2^-24, Higham
+        2002, Thm 10.3 with the rounding of ``L`` as the perturbation): for
+        preconditioning (modified Newton, iterative refinement), not for exact
+        solves.
+    """
+
+    DOUBLE = "double"
+    SINGLE = "single"
 
 
 @dataclass(frozen=True)
@@ -174,14 +201,23 @@ class CholeskyFactor:
     symbolic : CholeskySymbolic
     lx : ndarray (nnz_stored,)
         Values of the supernodal blocks (layout in :class:`CholeskySymbolic`).
+    lx32 : ndarray (nnz_stored,) of float32, or None
+        Their float32 rounding (:attr:`Precision.SINGLE`), read by one-vector
+        solves; None for :attr:`Precision.DOUBLE`.
     """
 
     symbolic: CholeskySymbolic
     lx: Array
+    lx32: NDArray[np.float32] | None = None
 
     @property
     def n(self) -> int:
         return self.symbolic.n
+
+    @property
+    def precision(self) -> Precision:
+        """Precision of the values a one-vector :func:`solve` reads."""
+        return Precision.DOUBLE if self.lx32 is None else Precision.SINGLE
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``x`` with ``A x = b``, ``b`` (n,) or (n, k); see :func:`solve`."""
@@ -1226,7 +1262,9 @@ def _factor(
     return lx, -1
 
 
-def factor(sym: CholeskySymbolic, data: Array) -> CholeskyFactor:
+def factor(
+    sym: CholeskySymbolic, data: Array, precision: Precision = Precision.DOUBLE
+) -> CholeskyFactor:
     """Numeric Cholesky factorisation ``A[perm][:, perm] = L L^T``.
 
     Parameters
@@ -1235,6 +1273,10 @@ def factor(sym: CholeskySymbolic, data: Array) -> CholeskyFactor:
         From :func:`analyse` of the pattern.
     data : ndarray (nnz,)
         ``data`` of the canonical CSC matrix with exactly the analysed pattern.
+    precision : Precision
+        :attr:`Precision.SINGLE` also keeps the float32 copy of the values
+        (~0.3 ms at n = 4267) for the one-vector solves (see :class:`Precision`);
+        the factorisation is the same float64 one either way.
 
     Returns
     -------
@@ -1268,15 +1310,19 @@ def factor(sym: CholeskySymbolic, data: Array) -> CholeskyFactor:
             "Cholesky factorisation: matrix is not positive definite "
             f"(non-positive pivot in the block of original columns {cols.min()}..{cols.max()})"
         )
+    if precision is Precision.SINGLE:
+        return CholeskyFactor(sym, lx, lx.astype(np.float32))
     return CholeskyFactor(sym, lx)
 
 
 def cholesky(
-    a: sp.spmatrix | sp.sparray, ordering: np.ndarray | Ordering | None = None
+    a: sp.spmatrix | sp.sparray,
+    ordering: np.ndarray | Ordering | None = None,
+    precision: Precision = Precision.DOUBLE,
 ) -> CholeskyFactor:
     """:func:`analyse` then :func:`factor` of a sparse symmetric positive definite matrix."""
     csc = _canonical(a)
-    return factor(analyse(csc, ordering), csc.data)
+    return factor(analyse(csc, ordering), csc.data, precision)
 
 
 # --------------------------------------------------------------------------- solve
@@ -1293,7 +1339,9 @@ def _solve1(
 ) -> None:
     """In place: ``y <- L^{-T} L^{-1} y`` (permuted numbering), one right-hand side.
 
-    The inner loops run over views indexed from 0 (no negative-index wraparound
+    ``lx`` float64, or float32 (:attr:`Precision.SINGLE`: each value is widened
+    to float64 as it is loaded, the arithmetic and ``y`` stay float64). The
+    inner loops run over views indexed from 0 (no negative-index wraparound
     test, so that LLVM vectorises them)."""
     nsup = first.size - 1
     maxr = 1
@@ -1511,10 +1559,15 @@ def solve(f: CholeskyFactor, b: np.ndarray) -> np.ndarray:
     ----------
     f : CholeskyFactor
     b : ndarray (n,) or (n, k)
+        An (n,) or (n, 1) right-hand side is solved with the values of the
+        factor's :attr:`~CholeskyFactor.precision` (float32 values with float64
+        accumulation for :attr:`Precision.SINGLE`); several right-hand sides
+        always with the float64 values by BLAS (compute-bound, where float32
+        values would save little; exact whatever the precision).
 
     Returns
     -------
-    x : ndarray, the shape of ``b``
+    x : ndarray (float64), the shape of ``b``
     """
     s = f.symbolic
     b = np.asarray(b, dtype=np.float64)
@@ -1522,7 +1575,8 @@ def solve(f: CholeskyFactor, b: np.ndarray) -> np.ndarray:
         raise ValueError(f"right-hand side must have shape ({s.n},) or ({s.n}, k), got {b.shape}")
     y = np.ascontiguousarray(b[s.perm])
     if b.ndim == 1 or b.shape[1] == 1:  # one right-hand side: the vectorised loops
-        _solve1(s.first, s.rptr, s.rows, s.xptr, f.lx, y.reshape(-1))
+        lx = f.lx if f.lx32 is None else f.lx32
+        _solve1(s.first, s.rptr, s.rows, s.xptr, lx, y.reshape(-1))
     elif b.shape[1] > 1:
         _solve2(_GEMM, _TRSM, s.first, s.rptr, s.rows, s.xptr, f.lx, y)
     x = np.empty_like(y)
