@@ -254,3 +254,55 @@ def test_cholesky_woodbury_skew_part() -> None:
         assert np.linalg.norm(fac.solve(b) - ref) <= 1e-12 * np.linalg.norm(ref)
         assert np.linalg.norm(fac.solve(b[:, 0]) - ref[:, 0]) <= 1e-12 * np.linalg.norm(ref)
     assert factorize(mat, like=f0).symbolic is f0.symbolic
+
+
+def test_factorize_single_precision_paths() -> None:
+    """``factorize(a, precision=Precision.SINGLE)``: the plain Cholesky, the Cholesky +
+    skew Woodbury and the sparse + LowRank Woodbury (its sparse part by Cholesky) paths
+    record SINGLE and their one-vector solves are approximate, relative error 1e-10 ..
+    1e-5 against the dense solve (the float32 rounding of ``L``, u_32 = 6e-8, times the
+    conditioning of these well-conditioned matrices; Higham 2002, Thm 10.3), while
+    several right-hand sides are exact (float64 values, <= 1e-12); SuperLU (a skew part
+    everywhere) and dense LU ignore it (DOUBLE, exact). The default stays DOUBLE and
+    exact (<= 1e-12), and ``like=`` a single-precision factorisation reuses its analysis."""
+    from wingstore.solvers._linalg import FactorMethod, Precision
+
+    a = _spd_grid(6, 6, seed=4)
+    n = a.shape[0]
+    rng = np.random.default_rng(8)
+    idx = np.arange(6)
+    blk = 3.0 * rng.standard_normal((6, 6))
+    skew = sp.csc_matrix(((blk - blk.T).ravel(), (np.repeat(idx, 6), np.tile(idx, 6))), (n, n))
+    g = sp.random(4, n, density=0.3, random_state=3, format="csr")
+    lr = add(a, LowRank(g, rng.standard_normal((4, 4))))
+    a6 = a.copy()
+    a6.data = a6.data * (1.0 + 0.01 * rng.random(a6.nnz))
+    b = rng.standard_normal(n)
+    bk = rng.standard_normal((n, 3))
+    single = Precision.SINGLE
+    cases = (
+        (a, FactorMethod.CHOLESKY, single),
+        ((a + skew).tocsc(), FactorMethod.CHOLESKY_WOODBURY, single),
+        (lr, FactorMethod.WOODBURY, single),
+        (a6, FactorMethod.SUPERLU_SYMMETRIC, Precision.DOUBLE),
+        (a.toarray(), FactorMethod.DENSE, Precision.DOUBLE),
+    )
+    for mat, method, recorded in cases:
+        dense = mat.toarray() if hasattr(mat, "toarray") else mat
+        ref, refk = np.linalg.solve(dense, b), np.linalg.solve(dense, bk)
+        fac = factorize(mat, precision=single)
+        assert fac.method is method and fac.precision is recorded
+        err = np.linalg.norm(fac.solve(b) - ref) / np.linalg.norm(ref)
+        if recorded is single:
+            assert 1e-10 < err < 1e-5, (method, err)
+        else:
+            assert err <= 1e-12
+        assert np.linalg.norm(fac.solve(bk) - refk) <= 1e-12 * np.linalg.norm(refk)
+        exact = factorize(mat)
+        assert exact.precision is Precision.DOUBLE
+        assert np.linalg.norm(exact.solve(b) - ref) <= 1e-12 * np.linalg.norm(ref)
+    f0 = factorize(a, precision=single)
+    a2 = (a + sp.eye(n)).tocsc()
+    f1 = factorize(a2, like=f0, precision=single)
+    assert f1.symbolic is f0.symbolic and f1.precision is single
+    assert factorize(a2, like=f0).precision is Precision.DOUBLE

@@ -25,6 +25,7 @@ from wingstore.solvers.cholesky import (
     CholeskySymbolic,
     NotPositiveDefinite,
     Ordering,
+    Precision,
     analyse,
     transpose_permutation,
 )
@@ -74,6 +75,12 @@ class Factorization:
         ``factorize(a, like=...)`` for a matrix with exactly this pattern.
     method : FactorMethod
         How the matrix was factorised.
+    precision : Precision
+        Precision of the values its one-vector solves read:
+        :attr:`~wingstore.solvers.cholesky.Precision.SINGLE` only for a
+        (Cholesky-based) factorisation asked for in single precision, whose
+        one-vector solves are then approximate (relative error ~1e-7 on the
+        structural matrix): a preconditioner.
     """
 
     n: int
@@ -82,6 +89,7 @@ class Factorization:
     pattern_nnz: int = -1
     symbolic: CholeskySymbolic | None = None
     method: FactorMethod = FactorMethod.DENSE
+    precision: Precision = Precision.DOUBLE
 
 
 def _superlu_solve(lu: spla.SuperLU, b: np.ndarray) -> np.ndarray:
@@ -138,7 +146,9 @@ def _canonical_csc(a: Matrix) -> sp.csc_matrix:
 MAX_SKEW_FREEDOMS = 64
 
 
-def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorization | None:
+def _cholesky_path(
+    csc: sp.csc_matrix, like: Factorization | None, precision: Precision = Precision.DOUBLE
+) -> Factorization | None:
     """Sparse Cholesky of a (nearly) symmetric positive definite matrix, or None.
 
     ``A`` exactly symmetric: ``A[p][:, p] = L L^T``. ``A`` structurally symmetric with
@@ -150,7 +160,9 @@ def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorizat
         A^{-1} b = x - Y W^{-1} E_RR x_R,   x = S^{-1} b,  Y = S^{-1} G^T,
         W = I + E_RR Y_R
 
-    (``Y`` (n, r) kept: a solve is one sparse solve plus ``O(n r)``). The symbolic
+    (``Y`` (n, r) kept: a solve is one sparse solve plus ``O(n r)``; ``Y`` is
+    computed with the float64 values whatever ``precision``, the solve's
+    ``S^{-1} b`` in ``precision``). The symbolic
     analysis of ``like`` is reused if its pattern is that of ``A``. None if ``A`` is
     not structurally symmetric, its skew part touches more freedoms, or ``S`` is not
     positive definite.
@@ -179,11 +191,17 @@ def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorizat
         except NotPositiveDefinite:  # SuperLU's ordering (very large patterns) failed
             return None
     try:
-        chol = cholesky_factor(sym, s_data)
+        chol = cholesky_factor(sym, s_data, precision)
     except NotPositiveDefinite:
         return None
     n = csc.shape[0]
-    common = {"n": n, "ordering": sym.perm, "pattern_nnz": csc.nnz, "symbolic": sym}
+    common = {
+        "n": n,
+        "ordering": sym.perm,
+        "pattern_nnz": csc.nnz,
+        "symbolic": sym,
+        "precision": precision,
+    }
     if skew is None:
         return Factorization(
             solve=lambda b: cholesky_solve(chol, b), method=FactorMethod.CHOLESKY, **common
@@ -208,7 +226,12 @@ def _cholesky_path(csc: sp.csc_matrix, like: Factorization | None) -> Factorizat
     return Factorization(solve=solve, method=FactorMethod.CHOLESKY_WOODBURY, **common)
 
 
-def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
+def factorize(
+    a: Matrix,
+    like: Factorization | None = None,
+    *,
+    precision: Precision = Precision.DOUBLE,
+) -> Factorization:
     """Factorise a square sparse or dense matrix.
 
     Parameters
@@ -248,6 +271,18 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
         zeros of a flat plate's membrane-bending coupling, so the pattern at rest
         is smaller than when deformed). Falls back to the default path if a
         pivot vanishes.
+    precision : Precision, keyword-only
+        :attr:`~wingstore.solvers.cholesky.Precision.SINGLE`: the Cholesky paths
+        (plain, symmetric part + skew Woodbury, and the sparse part of a
+        ``sparse + LowRank`` matrix when it takes one) keep a float32 copy of
+        the factor, which their one-vector solves read (float64 accumulation
+        and vectors; ~0.6 instead of ~0.8 ms a solve in a time loop at
+        n = 4267, relative error ~1e-7): only for a preconditioner, e.g. the
+        frozen factorisation of modified Newton, whose residuals are float64.
+        Several right-hand sides are solved with the float64 values. The
+        SuperLU and dense paths ignore it (their
+        :attr:`Factorization.precision` is DOUBLE). Default DOUBLE: exact
+        (backward-stable) solves.
 
     Returns
     -------
@@ -261,7 +296,7 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
     if sp.issparse(a):
         csc = _canonical_csc(a)
         if csc.shape[0] > 0:
-            fac = _cholesky_path(csc, like)
+            fac = _cholesky_path(csc, like, precision)
             if fac is not None:
                 return fac
         if like is not None and like.ordering is not None and csc.nnz == like.pattern_nnz:
@@ -269,7 +304,7 @@ def factorize(a: Matrix, like: Factorization | None = None) -> Factorization:
             if fac is not None:
                 return fac
     if isinstance(a, SparsePlusLowRank):
-        return _factorize_woodbury(a)
+        return _factorize_woodbury(a, precision)
     if isinstance(a, LowRank):
         a = a.toarray()
     if sp.issparse(a):
@@ -391,7 +426,9 @@ def _merge(a: LowRank, b: LowRank) -> LowRank:
     return LowRank(basis, sla.block_diag(a.core, b.core))
 
 
-def _factorize_woodbury(a: SparsePlusLowRank) -> Factorization:
+def _factorize_woodbury(
+    a: SparsePlusLowRank, precision: Precision = Precision.DOUBLE
+) -> Factorization:
     """Woodbury factorisation of ``S + G^T Z G`` (no inverse of ``Z`` needed)::
 
         (S + G^T Z G)^{-1} b = x - S^{-1} G^T Z W^{-1} G x,
@@ -399,9 +436,10 @@ def _factorize_woodbury(a: SparsePlusLowRank) -> Factorization:
 
     Set-up: one sparse LU and ``m`` back-substitutions for ``G S^{-1} G^T``
     (m, m), then a dense LU of ``W``; each solve: two sparse back-substitutions
-    and (m, m) dense products (``S^{-1} G^T`` (n, m) is not kept).
+    and (m, m) dense products (``S^{-1} G^T`` (n, m) is not kept). ``precision``
+    is that of the sparse factorisation (:func:`factorize`).
     """
-    fs = factorize(a.sparse)
+    fs = factorize(a.sparse, precision=precision)
     g = a.lowrank.basis
     z = np.asarray(a.lowrank.core, dtype=float)
     gt = g.T.toarray() if sp.issparse(g) else np.asarray(g).T
@@ -421,7 +459,7 @@ def _factorize_woodbury(a: SparsePlusLowRank) -> Factorization:
         corr = np.asarray(fs.solve(np.asarray(gt_op @ zw)), dtype=float).reshape(np.shape(b))
         return x - corr
 
-    return Factorization(n=fs.n, solve=solve, method=FactorMethod.WOODBURY)
+    return Factorization(n=fs.n, solve=solve, method=FactorMethod.WOODBURY, precision=fs.precision)
 
 
 def add(a: Matrix, b: Matrix | None, scale: float = 1.0) -> Matrix:
