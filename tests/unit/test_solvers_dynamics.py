@@ -73,6 +73,29 @@ def test_factorisation_reuse_matches_full_newton():
     assert np.all(reuse.iterations == 1)
 
 
+def test_single_precision_factorisation_is_a_preconditioner():
+    """Modified Newton with ``factor_precision=SINGLE`` (a float32 copy of the sparse
+    Cholesky factor, :class:`~wingstore.solvers.cholesky.Precision`) on the linear
+    problem of :func:`test_factorisation_reuse_matches_full_newton`: the solve is no
+    longer exact (relative error ~u_32 = 6e-8), so each step takes 2 iterations instead
+    of 1 (the second contracts the residual by ~1e-8, the chord method's linear rate,
+    Kelley 1995, ch. 5), and the march reproduces full Newton to round-off (1e-12
+    relative): the residual is float64, only the correction is approximate."""
+    from wingstore.solvers._linalg import Precision
+
+    prob = _linear(4, c=0.1)
+    s0 = initial_state(prob, 0.0, np.array([0.01, 0.0, -0.02, 0.0]), np.zeros(4))
+    cfg = StepperConfig(Stepper.GENERALIZED_ALPHA, 0.6)
+    full = integrate(prob, s0, 0.01, 50, cfg)
+    opts = replace(DYNAMIC_NEWTON, modified=True, factor_precision=Precision.SINGLE)
+    single = integrate(prob, s0, 0.01, 50, cfg, opts)
+    np.testing.assert_allclose(single.q, full.q, rtol=0, atol=1e-12 * np.abs(full.q).max())
+    assert np.all(single.iterations == 2)
+    _, info = step(prob, s0, 0.01, cfg, opts)
+    assert info.factorization.precision is Precision.SINGLE
+    assert info.residual_norms[1] < 1e-6 * info.residual_norms[0]
+
+
 def test_step_caches_force_and_equilibrium_for_newmark():
     """With alpha_f = alpha_m = 0 the converged state satisfies M a + C v + f_int = f_ext.
 

@@ -211,7 +211,9 @@ class StepInfo:
     factorization : Factorization or None
         Factorisation of the last tangent used, to pass back with
         ``NewtonOptions(modified=True)`` (exact for linear problems at
-        constant ``dt``).
+        constant ``dt`` with the default ``factor_precision`` DOUBLE; SINGLE,
+        a float32 copy of a Cholesky factor for cheaper solves, is only a
+        preconditioner: one more iteration).
     """
 
     iterations: int
@@ -551,7 +553,9 @@ def integrate(
 
     With ``options.modified`` the factorisation is carried from step to step
     (exact Newton for linear constant-coefficient problems, one
-    factorisation in total).
+    factorisation in total, with ``options.factor_precision`` DOUBLE, the
+    default; SINGLE suits nonlinear marches, see
+    :class:`~wingstore.solvers.newton.NewtonOptions`).
 
     Returns
     -------

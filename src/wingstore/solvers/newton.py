@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wingstore.errors import InputError, SolverError
-from wingstore.solvers._linalg import Factorization, Matrix, add, factorize
+from wingstore.solvers._linalg import Factorization, Matrix, Precision, add, factorize
 
 Array = NDArray[np.float64]
 
@@ -107,6 +107,16 @@ class NewtonOptions:
         With ``modified``: refactorise at the current iterate when an iteration
         reduces the residual norm by less than this factor (a slowly contracting
         frozen Jacobian); 1 never refreshes [-].
+    factor_precision : Precision
+        Precision of the Jacobian factorisations' solves
+        (:func:`~wingstore.solvers._linalg.factorize`). SINGLE (sparse Cholesky
+        paths only) makes each solve ~25 % cheaper in a time loop but
+        approximate (relative error ~1e-7 on the structural matrix): the
+        residual stays float64, so the converged answer meets the same
+        tolerance, at the cost of about one more iteration where a float64
+        solve would be exact (a linear problem then takes 2 iterations instead
+        of 1). Meant for ``modified`` Newton on nonlinear problems, whose frozen
+        Jacobian is already off by more than that. Default DOUBLE.
     """
 
     rtol: float = 1e-9
@@ -122,6 +132,7 @@ class NewtonOptions:
     ls_eta_max: float = 4.0
     modified: bool = False
     refresh_ratio: float = 0.3
+    factor_precision: Precision = Precision.DOUBLE
 
 
 @dataclass(frozen=True)
@@ -280,7 +291,9 @@ def _iterate(
     for _ in range(opts.max_iter):
         if fac is None or not opts.modified:
             try:
-                fac = factorize(jac() if callable(jac) else jac, like=last)
+                fac = factorize(
+                    jac() if callable(jac) else jac, like=last, precision=opts.factor_precision
+                )
                 last = fac
             except SolverError as exc:
                 return x, info(False, f"Jacobian factorisation failed: {exc}")
