@@ -22,3 +22,38 @@ def test_woodbury_matches_dense_solve() -> None:
     dense = k.toarray() - g.T.toarray() @ z @ g.toarray()
     ref = np.linalg.solve(dense, b)
     assert np.linalg.norm(x - ref) <= 1e-10 * np.linalg.norm(ref)
+
+
+def test_single_precision_sparse_part() -> None:
+    """``lowrank_factorize(..., precision=SINGLE)`` on a symmetric positive definite
+    ``K`` (its Cholesky path) and a non-symmetric ``Z``: the solve's relative error
+    against the dense solve is 1e-10 .. 1e-5 (the float32 copy of the sparse factor,
+    u_32 = 6e-8; Higham 2002, Thm 10.3), iterative refinement with it and the float64
+    residual reaches 1e-12 in 3 iterations (Higham 2002, §12.1), ``with_sparse`` keeps
+    the precision unless told otherwise, and the default stays exact (1e-10)."""
+    from wingstore.solvers._linalg import Precision
+
+    rng = np.random.default_rng(2)
+    n, m = 80, 10
+    r = sp.random(n, n, density=0.05, random_state=3)
+    k = (r @ r.T + sp.eye(n) * 2.0).tocsc()
+    sel = rng.choice(n, m, replace=False)
+    g = sp.csr_matrix((np.ones(m), (np.arange(m), sel)), shape=(m, n))
+    z = 0.3 * rng.normal(size=(m, m))
+    dense = k.toarray() - g.T.toarray() @ z @ g.toarray()
+    b = rng.normal(size=n)
+    ref = np.linalg.solve(dense, b)
+    single = lowrank_factorize(k, g, z, precision=Precision.SINGLE)
+    assert single.precision is Precision.SINGLE
+    err = np.linalg.norm(single.solve(b) - ref) / np.linalg.norm(ref)
+    assert 1e-10 < err < 1e-5
+    x = np.zeros(n)
+    for _ in range(3):
+        x = x + single.solve(b - dense @ x)
+    assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
+    k2 = (k + sp.eye(n)).tocsc()
+    assert single.with_sparse(k2).precision is Precision.SINGLE
+    assert single.with_sparse(k2, Precision.DOUBLE).precision is Precision.DOUBLE
+    exact = lowrank_factorize(k, g, z)
+    assert exact.precision is Precision.DOUBLE
+    assert np.linalg.norm(exact.solve(b) - ref) <= 1e-10 * np.linalg.norm(ref)

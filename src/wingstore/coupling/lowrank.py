@@ -14,6 +14,13 @@ a solve is then two sparse back-substitutions and one small dense product.
 Keeping ``Y = K^{-1} G^T`` (n, n_wing) instead and applying it would cost a
 dense (4267 x 721) product per solve, memory-bound and 5x slower than the
 second back-substitution on the seed's model (benchmarks/bench_coupled.py).
+
+Precision: ``lowrank_factorize(..., precision=Precision.SINGLE)`` keeps a
+float32 copy of the sparse part's Cholesky factor for the one-vector solves
+(:func:`wingstore.solvers._linalg.factorize`; ``P`` is still formed with the
+float64 values): solves ~25 % cheaper in a time loop, relative error ~1e-7, for
+the frozen operator of a modified-Newton march. The default DOUBLE gives exact
+solves (the static solver's full Newton, the divergence test).
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from wingstore.solvers._linalg import FactorMethod, Factorization, factorize
+from wingstore.solvers._linalg import Factorization, FactorMethod, Precision, factorize
 
 
 @dataclass(frozen=True)
@@ -64,7 +71,12 @@ class LowRankSolver:
         """``x`` (n,) with ``K x = b``: the sparse part alone (one back-substitution)."""
         return np.asarray(self.k_factor.solve(b), float).reshape(-1)
 
-    def with_sparse(self, k: sp.spmatrix) -> LowRankSolver:
+    @property
+    def precision(self) -> Precision:
+        """Precision of the sparse part's one-vector solves."""
+        return self.k_factor.precision
+
+    def with_sparse(self, k: sp.spmatrix, precision: Precision | None = None) -> LowRankSolver:
         """The solver with a new sparse part ``K'`` and this solver's ``P`` kept.
 
         It solves ``(K' - G^T Z' G) x = b`` exactly for ``Z'`` defined by
@@ -72,12 +84,19 @@ class LowRankSolver:
         much as the wing flexibility ``G K^{-1} G^T`` changes from ``K`` to
         ``K'``: an approximate inverse for a modified-Newton iteration, where
         it costs one sparse factorisation instead of ``n_wing`` more solves.
+        ``precision`` of the new sparse factorisation: this solver's if None.
         """
-        fac = factorize(k, like=self.k_factor)
+        prec = self.k_factor.precision if precision is None else precision
+        fac = factorize(k, like=self.k_factor, precision=prec)
         return LowRankSolver(fac, self.g, self.gt, self.z, self.p, self.cap_lu)
 
 
-def lowrank_factorize(k: sp.spmatrix, g: sp.csr_matrix, z: np.ndarray) -> LowRankSolver:
+def lowrank_factorize(
+    k: sp.spmatrix,
+    g: sp.csr_matrix,
+    z: np.ndarray,
+    precision: Precision = Precision.DOUBLE,
+) -> LowRankSolver:
     """Factorise ``K - G^T Z G`` (see the module docstring).
 
     Parameters
@@ -85,8 +104,12 @@ def lowrank_factorize(k: sp.spmatrix, g: sp.csr_matrix, z: np.ndarray) -> LowRan
     k : sparse (n, n)
     g : sparse (n_wing, n)
     z : ndarray (n_wing, n_wing), may be empty (0, 0) for a plain sparse solve
+    precision : Precision
+        Of the sparse part's one-vector solves (SINGLE: a preconditioner, see
+        the module docstring); ``P`` is formed with the float64 values either
+        way (its ``n_wing > 1`` right-hand sides are solved by BLAS in float64).
     """
-    fac = factorize(k)
+    fac = factorize(k, precision=precision)
     if fac.method is FactorMethod.SUPERLU_SYMMETRIC:
         fac = factorize(k, like=fac)  # again with SuperLU's ordering: 30 % faster solves
     g = sp.csr_matrix(g)
