@@ -172,13 +172,13 @@ def _state_arrays(state: mc.CoupledState) -> dict[str, np.ndarray]:
         "gamma_wake": state.aero.gamma_wake,
         "gamma_bound": state.aero.gamma_bound,
         "scalars": np.array([state.t, state.work, state.dissipated]),
-        "counters": np.array([state.n, state.aero.n], dtype=np.int64),
+        "counters": np.array([state.n, state.aero.n, state.updates], dtype=np.int64),
     }
 
 
 def _state_from_arrays(a: dict[str, np.ndarray]) -> mc.CoupledState:
     t, work, diss = (float(x) for x in a["scalars"])
-    n, na = (int(x) for x in a["counters"])
+    n, na, *rest = (int(x) for x in a["counters"])
     aero = UVLMState(a["gamma_wake"], a["gamma_bound"], na)
     return mc.CoupledState(
         n,
@@ -194,6 +194,7 @@ def _state_from_arrays(a: dict[str, np.ndarray]) -> mc.CoupledState:
         a["q_ref"],
         a["q_ref_aero"],
         a["secant"] if "secant" in a else np.zeros((2, 0, 0)),
+        rest[0] if rest else 0,
     )
 
 

@@ -115,6 +115,14 @@ class MarchSettings:
     refresh_after : int
         Refresh the frozen effective matrix when a solve needs more Newton
         updates than this.
+    refresh_before : int
+        MONOLITHIC: refresh it at the predictor, before the first correction, when
+        the previous step needed at least this many updates (its frozen matrix has
+        gone stale: on the seed's model at 20 m/s, 4 gives 2.5 instead of 3.4
+        updates a step after a 1.8 mm kick and 3.0 instead of 4.5 after a 12 mm one,
+        benchmarks/bench_coupled.py; the stress stiffening of a deflected plate,
+        which a tangent at the flat plate lacks whatever the sign of the
+        deflection, is what a refresh restores).
     aero_refresh_ratio : float
         MONOLITHIC: after the first correction of a step, the aerodynamic part of
         the operator is applied only when the last correction reduced the
@@ -138,6 +146,7 @@ class MarchSettings:
     newton_tol: float = 1e-9
     max_newton: int = 30
     refresh_after: int = 6
+    refresh_before: int = 4
     increment_tol: float = 1e-10
     anderson_depth: int = 3
     aero_refresh_ratio: float = 0.5
@@ -174,6 +183,9 @@ class CoupledState:
         for none), carried into the next step's solve with the same frozen matrix
         (:attr:`wingstore.solvers.anderson.Anderson.history`): 4.0 -> 3.4
         corrections a step at 20 m/s on the seed's model (benchmarks/bench_coupled.py).
+    updates : int
+        Newton updates of the step that reached this state made after the last
+        refresh of its frozen matrix (for :attr:`MarchSettings.refresh_before`).
     """
 
     n: int
@@ -189,6 +201,7 @@ class CoupledState:
     q_ref: np.ndarray
     q_ref_aero: np.ndarray
     secant: np.ndarray = field(default_factory=lambda: np.zeros((2, 0, 0)))
+    updates: int = 0
 
 
 @dataclass(frozen=True)
@@ -227,6 +240,7 @@ class Operator:
     linear_part: object = None
     linear_compact: object = None
     gamma_jacobian: np.ndarray | None = None
+    tperm: np.ndarray | None = None
 
 
 def _coefficients(settings: MarchSettings, dt: float) -> tuple[float, float, float, float]:
@@ -260,12 +274,40 @@ def _linear_part(
 
 
 def _sparse_effective(
-    system: AeroelasticSystem, settings: MarchSettings, q_ref: np.ndarray, linear_part
+    system: AeroelasticSystem,
+    settings: MarchSettings,
+    q_ref: np.ndarray,
+    linear_part,
+    tperm: np.ndarray | None = None,
 ) -> sp.csc_matrix:
+    """The sparse part of the operator at ``q_ref``, CSC.
+
+    With ``tperm`` (the transpose permutation of the structure's pattern,
+    :func:`_transpose_map`) it is symmetrised, ``(B + B^T) / 2``: the only skew
+    entries are the store's slender-body damping coupling (2 entries, 1e-8 of the
+    largest), which the Newton residual keeps exactly, and a symmetric matrix is
+    factorised by plain Cholesky (no Woodbury for a skew part) and its CSR arrays
+    are its CSC arrays (no conversion).
+    """
     _, af, _, _ = _coefficients(settings, system.dt)
     _, k_t = system.structure.internal(q_ref)
     data = linear_part.data + (1.0 - af) * k_t.data  # same pattern (csr_from_data)
-    return csr_from_data(system.structure.pattern, data).tocsc()
+    pat = system.structure.pattern
+    if tperm is not None:
+        sym = 0.5 * (data + data[tperm])
+        return sp.csc_matrix((sym, pat.indices, pat.indptr), shape=(pat.n, pat.n), copy=False)
+    return csr_from_data(pat, data).tocsc()
+
+
+def _transpose_map(system: AeroelasticSystem) -> np.ndarray | None:
+    """Positions of the transposed entries in the structure's CSR pattern (nnz,), or
+    None if the pattern is not structurally symmetric."""
+    from wingstore.solvers.cholesky import transpose_permutation
+
+    pat = system.structure.pattern
+    ones = np.ones(pat.indices.size)
+    tperm = transpose_permutation(sp.csc_matrix((ones, pat.indices, pat.indptr)))
+    return None if np.any(tperm < 0) else tperm
 
 
 def refresh_operator(
@@ -275,7 +317,7 @@ def refresh_operator(
 
     The dense aerodynamic correction is kept (:meth:`LowRankSolver.with_sparse`).
     """
-    k_eff = _sparse_effective(system, settings, q_ref, operator.linear_part)
+    k_eff = _sparse_effective(system, settings, q_ref, operator.linear_part, operator.tperm)
     solver = operator.solver.with_sparse(k_eff)
     return replace(operator, q_ref=q_ref.copy(), solver=solver)
 
@@ -302,7 +344,8 @@ def build_operator(
     am, af, beta, gamma = _coefficients(settings, system.dt)
     c_v = gamma / (beta * system.dt)
     linear, linear_compact = _linear_part(system, settings)
-    k_eff = _sparse_effective(system, settings, q_ref, linear)
+    tperm = _transpose_map(system) if settings.coupling is Coupling.MONOLITHIC else None
+    k_eff = _sparse_effective(system, settings, q_ref, linear, tperm)
     jac = None
     if settings.coupling is Coupling.MONOLITHIC:
         z_q, z_v = system.wing_jacobian_blocks(_force_jacobian(system))
@@ -322,7 +365,7 @@ def build_operator(
             system.uvlm.lu, system.velocity * itf.hx_col + c_v * itf.h_col, check_finite=False
         )
     return Operator(
-        q_ref.copy(), solver, atol, q_ref.copy(), jac, linear, linear_compact, gamma_jac
+        q_ref.copy(), solver, atol, q_ref.copy(), jac, linear, linear_compact, gamma_jac, tperm
     )
 
 
@@ -468,7 +511,7 @@ def step(
         recomputed at each iterate (monolithic) or frozen at ``f_w_fixed`` (a partitioned
         structural solve). Returns the solution, its relative residual, its wing load and
         its ``g``."""
-        nonlocal op, refreshed, newton_total, secant
+        nonlocal op, refreshed, newton_total, secant, stale_updates
         r_first = None
         r_prev = np.inf
         res = np.inf
@@ -488,6 +531,7 @@ def step(
             if it > 0 and it % settings.refresh_after == 0:
                 op, refreshed = refresh_operator(system, settings, op, q), True
                 hist = secant = Anderson(settings.anderson_depth)  # pairs of the old matrix
+                stale_updates = 0
             # the aerodynamic (Woodbury) part of the operator for the first correction,
             # which removes the predictor's aerodynamic error, and whenever the last
             # correction contracted slowly; otherwise the structural factor alone
@@ -499,6 +543,7 @@ def step(
             dq = hist.update(q, dq_plain)
             q = q + dq
             newton_total += 1
+            stale_updates += 1
             if _small(dq, q, settings):
                 f_w = wing_load_at(q) if f_w_fixed is None else f_w_fixed
                 _, g1, _ = residual(q, f_w)
@@ -506,9 +551,14 @@ def step(
         return q, res, f_w, g1
 
     secant: Anderson | None = None
+    stale_updates = 0  # updates with the current frozen matrix (for refresh_before)
     if settings.coupling is Coupling.MONOLITHIC:
         subits = 1
-        q1, res, f_w, g1 = newton(q1, None, "coupled", state.secant)
+        history = state.secant
+        if state.updates >= settings.refresh_before:
+            op, refreshed = refresh_operator(system, settings, op, q1), True
+            history = None  # pairs of the old matrix
+        q1, res, f_w, g1 = newton(q1, None, "coupled", history)
     else:
         omega = 1.0
         r_prev = None
@@ -578,6 +628,7 @@ def step(
         op.q_ref,
         op.q_ref_aero,
         carried,
+        stale_updates,
     )
     return new, StepInfo(subits, newton_total, refreshed, res, f_p), op
 
