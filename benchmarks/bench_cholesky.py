@@ -11,7 +11,9 @@ ordering) and for SuperLU (``splu``, MMD_AT_PLUS_A, symmetric mode, as
 numeric factorisation, the solve (isolated, and interleaved with a
 ``model.internal(q)`` call as in a time loop, where the factor is evicted from
 the cache between solves), the fill and the flop count, with the targets
-factor <= 8 ms, solve <= 0.4 ms; and ``factorize`` with and without ``like=``.
+factor <= 8 ms, solve <= 0.4 ms; the single-precision solve (``Precision.SINGLE``:
+float32 values, float64 accumulation) isolated and in-loop next to the float64
+one, with its relative error; and ``factorize`` with and without ``like=``.
 
 Run: ``.venv/bin/python benchmarks/bench_cholesky.py`` (one thread).
 """
@@ -32,7 +34,7 @@ import scipy.sparse.linalg as spla  # noqa: E402
 
 from wingstore.case import Case  # noqa: E402
 from wingstore.solvers._linalg import factorize  # noqa: E402
-from wingstore.solvers.cholesky import Ordering, analyse, factor, solve  # noqa: E402
+from wingstore.solvers.cholesky import Ordering, Precision, analyse, factor, solve  # noqa: E402
 from wingstore.structure.model import (  # noqa: E402
     build_structure,
     dynamic_problem,
@@ -87,6 +89,19 @@ def _cholesky_figures(a, b, b_many, ordering: Ordering, in_loop):
     _line("solve, after a model.internal(q) call (in-loop)", t_si, 0.4e-3)
     t_sm = _best(lambda: solve(fac, b_many), repeat=5, number=1)
     _line(f"solve, {b_many.shape[1]} right-hand sides", t_sm)
+    t_f32 = _best(lambda: factor(sym, a.data, Precision.SINGLE))
+    _line("numeric factorisation + float32 copy (Precision.SINGLE)", t_f32, 8e-3)
+    f32 = factor(sym, a.data, Precision.SINGLE)
+    t_s32 = _best(lambda: solve(f32, b), repeat=30, number=5)
+    _line("single-precision solve, one right-hand side (isolated)", t_s32, 0.4e-3)
+    t_s32i = _interleaved(lambda: solve(f32, b), in_loop)
+    _line("single-precision solve, after model.internal(q) (in-loop)", t_s32i, 0.4e-3)
+    x64 = solve(fac, b)
+    err32 = np.linalg.norm(solve(f32, b) - x64) / np.linalg.norm(x64)
+    print(
+        f"       single precision: relative error {err32:.1e} in x; in-loop solve "
+        f"{t_si / t_s32i:.2f}x faster than float64"
+    )
     res = np.linalg.norm(a @ solve(fac, b) - b) / np.linalg.norm(b)
     ncols = np.diff(sym.first)
     print(

@@ -340,9 +340,10 @@ def test_single_precision_structural_matrix():
     a relative 1e-9 .. 1e-4: the rounding of ``L`` to float32 (u_32 = 6e-8) perturbs
     ``A`` by ``~u_32 |L||L^T|`` (Higham 2002, Thm 10.3) and the error is that times the
     conditioning (~1e-7 measured; above 1e-9 shows the values really are float32, far
-    above the float64 solve's ~1e-13). Several right-hand sides use the float64 values:
-    the same solution as the default factor's to 1e-14."""
-    from wingstore.solvers.cholesky import _solve1
+    above the float64 solve's ~1e-13); the single-precision kernel run on the float64
+    values agrees with the default to 1e-13. Several right-hand sides use the float64
+    values: the same solution as the default factor's to 1e-14."""
+    from wingstore.solvers.cholesky import _solve1, _solve1_blocked
 
     a = _structural_matrix()
     sym = analyse(a)
@@ -363,6 +364,9 @@ def test_single_precision_structural_matrix():
     assert x32.dtype == np.float64 and x32.shape == b.shape
     err = np.linalg.norm(x32 - x64) / np.linalg.norm(x64)
     assert 1e-9 < err < 1e-4
+    y2 = np.ascontiguousarray(b[sym.perm])  # the single-precision kernel on float64 values
+    _solve1_blocked(sym.first, sym.rptr, sym.rows, sym.xptr, f64.lx, y2)
+    assert np.linalg.norm(y2 - y) <= 1e-13 * np.linalg.norm(y)
     # (n, 1): the one-vector path in single precision; (n, k): float64 values
     np.testing.assert_array_equal(solve(f32, b[:, None])[:, 0], x32)
     bk = rng.standard_normal((a.shape[0], 3))
@@ -406,11 +410,22 @@ def test_single_precision_small_cases(name):
     """Single precision on the small patterns of :func:`_cases`: the one-vector solve's
     normwise backward error is below 1e-6 (the float32 rounding of ``L``, u_32 = 6e-8,
     times a small constant; Higham 2002, Thm 10.3), and two steps of iterative
-    refinement bring it to the float64 level (<= 1e-13)."""
+    refinement bring it to the float64 level (<= 1e-13). Its kernel (blocks of four
+    columns) run on the float64 values agrees with the default kernel to 1e-14
+    relative (the same triangular solves in another order: only the float32 values
+    make the difference)."""
+    from wingstore.solvers.cholesky import _solve1, _solve1_blocked
+
     a = _cases()[name]
     n = a.shape[0]
     fac = cholesky(a, precision=Precision.SINGLE)
     b = np.random.default_rng(3).standard_normal(n)
+    s = fac.symbolic
+    y1 = np.ascontiguousarray(b[s.perm])
+    y2 = y1.copy()
+    _solve1(s.first, s.rptr, s.rows, s.xptr, fac.lx, y1)
+    _solve1_blocked(s.first, s.rptr, s.rows, s.xptr, fac.lx, y2)
+    assert np.linalg.norm(y2 - y1) <= 1e-14 * np.linalg.norm(y1)
     x = solve(fac, b)
     assert _backward_error(a, x, b) <= 1e-6
     for _ in range(2):

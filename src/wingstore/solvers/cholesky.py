@@ -1339,10 +1339,9 @@ def _solve1(
 ) -> None:
     """In place: ``y <- L^{-T} L^{-1} y`` (permuted numbering), one right-hand side.
 
-    ``lx`` float64, or float32 (:attr:`Precision.SINGLE`: each value is widened
-    to float64 as it is loaded, the arithmetic and ``y`` stay float64). The
-    inner loops run over views indexed from 0 (no negative-index wraparound
-    test, so that LLVM vectorises them)."""
+    The default (float64) one-vector solve; the single-precision one is
+    :func:`_solve1_blocked`. The inner loops run over views indexed from 0 (no
+    negative-index wraparound test, so that LLVM vectorises them)."""
     nsup = first.size - 1
     maxr = 1
     for s in range(nsup):
@@ -1431,6 +1430,131 @@ def _solve1(
             for i in range(j + 1, ns):
                 t -= col[i] * ys[i]
             ys[j] = t / col[j]
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _solve1_blocked(
+    first: np.ndarray,
+    rptr: np.ndarray,
+    rows: np.ndarray,
+    xptr: np.ndarray,
+    lx: np.ndarray,
+    y: np.ndarray,
+) -> None:
+    """In place: ``y <- L^{-T} L^{-1} y`` (permuted numbering), one right-hand side, by
+    blocks of four columns over the whole supernode (the one-vector solve of
+    :attr:`Precision.SINGLE`; ``lx`` float32 or float64, widened as loaded).
+
+    Per supernode the rows are gathered in a float64 buffer ``z`` (its own columns,
+    then the rows below); each block of four columns is a 4 x 4 triangular solve
+    followed by one vectorised update (forward) or four dot products (backward) over
+    all the rows below the block, diagonal block included, instead of
+    column-by-column triangular loops: ~30 % faster than :func:`_solve1`, whose
+    rounding (and so the float64 default's bits) it does not reproduce.
+    """
+    nsup = first.size - 1
+    maxr = 1
+    for s in range(nsup):
+        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    z = np.empty(maxr, np.float64)
+    for s in range(nsup):
+        f = first[s]
+        ns = first[s + 1] - f
+        r0 = rptr[s]
+        m = rptr[s + 1] - r0
+        blk = lx[xptr[s] : xptr[s + 1]]
+        for i in range(ns):
+            z[i] = y[f + i]
+        for i in range(ns, m):
+            z[i] = 0.0
+        j = 0
+        while j + 4 <= ns:
+            c0 = blk[j * m : (j + 1) * m]
+            c1 = blk[(j + 1) * m : (j + 2) * m]
+            c2 = blk[(j + 2) * m : (j + 3) * m]
+            c3 = blk[(j + 3) * m : (j + 4) * m]
+            t0 = z[j] / c0[j]
+            t1 = (z[j + 1] - c0[j + 1] * t0) / c1[j + 1]
+            t2 = (z[j + 2] - c0[j + 2] * t0 - c1[j + 2] * t1) / c2[j + 2]
+            t3 = (z[j + 3] - c0[j + 3] * t0 - c1[j + 3] * t1 - c2[j + 3] * t2) / c3[j + 3]
+            z[j] = t0
+            z[j + 1] = t1
+            z[j + 2] = t2
+            z[j + 3] = t3
+            zz = z[j + 4 : m]
+            d0 = c0[j + 4 :]
+            d1 = c1[j + 4 :]
+            d2 = c2[j + 4 :]
+            d3 = c3[j + 4 :]
+            for i in range(m - j - 4):
+                zz[i] -= d0[i] * t0 + d1[i] * t1 + d2[i] * t2 + d3[i] * t3
+            j += 4
+        while j < ns:
+            c0 = blk[j * m : (j + 1) * m]
+            t0 = z[j] / c0[j]
+            z[j] = t0
+            zz = z[j + 1 : m]
+            d0 = c0[j + 1 :]
+            for i in range(m - j - 1):
+                zz[i] -= d0[i] * t0
+            j += 1
+        for i in range(ns):
+            y[f + i] = z[i]
+        for i in range(ns, m):
+            y[rows[r0 + i]] += z[i]
+    for s in range(nsup - 1, -1, -1):
+        f = first[s]
+        ns = first[s + 1] - f
+        r0 = rptr[s]
+        m = rptr[s + 1] - r0
+        blk = lx[xptr[s] : xptr[s + 1]]
+        for i in range(ns):
+            z[i] = y[f + i]
+        for i in range(ns, m):
+            z[i] = y[rows[r0 + i]]
+        rem = ns % 4
+        j = ns
+        # the last ns % 4 columns singly, then blocks of four
+        while j > ns - rem:
+            j -= 1
+            c0 = blk[j * m : (j + 1) * m]
+            zz = z[j + 1 : m]
+            d0 = c0[j + 1 :]
+            t0 = 0.0
+            for i in range(m - j - 1):
+                t0 += d0[i] * zz[i]
+            z[j] = (z[j] - t0) / c0[j]
+        while j >= 4:
+            j -= 4
+            c0 = blk[j * m : (j + 1) * m]
+            c1 = blk[(j + 1) * m : (j + 2) * m]
+            c2 = blk[(j + 2) * m : (j + 3) * m]
+            c3 = blk[(j + 3) * m : (j + 4) * m]
+            zz = z[j + 4 : m]
+            d0 = c0[j + 4 :]
+            d1 = c1[j + 4 :]
+            d2 = c2[j + 4 :]
+            d3 = c3[j + 4 :]
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            t3 = 0.0
+            for i in range(m - j - 4):
+                zi = zz[i]
+                t0 += d0[i] * zi
+                t1 += d1[i] * zi
+                t2 += d2[i] * zi
+                t3 += d3[i] * zi
+            x3 = (z[j + 3] - t3) / c3[j + 3]
+            x2 = (z[j + 2] - t2 - c2[j + 3] * x3) / c2[j + 2]
+            x1 = (z[j + 1] - t1 - c1[j + 2] * x2 - c1[j + 3] * x3) / c1[j + 1]
+            x0 = (z[j] - t0 - c0[j + 1] * x1 - c0[j + 2] * x2 - c0[j + 3] * x3) / c0[j]
+            z[j] = x0
+            z[j + 1] = x1
+            z[j + 2] = x2
+            z[j + 3] = x3
+        for i in range(ns):
+            y[f + i] = z[i]
 
 
 @njit(cache=True)
@@ -1575,8 +1699,10 @@ def solve(f: CholeskyFactor, b: np.ndarray) -> np.ndarray:
         raise ValueError(f"right-hand side must have shape ({s.n},) or ({s.n}, k), got {b.shape}")
     y = np.ascontiguousarray(b[s.perm])
     if b.ndim == 1 or b.shape[1] == 1:  # one right-hand side: the vectorised loops
-        lx = f.lx if f.lx32 is None else f.lx32
-        _solve1(s.first, s.rptr, s.rows, s.xptr, lx, y.reshape(-1))
+        if f.lx32 is None:
+            _solve1(s.first, s.rptr, s.rows, s.xptr, f.lx, y.reshape(-1))
+        else:
+            _solve1_blocked(s.first, s.rptr, s.rows, s.xptr, f.lx32, y.reshape(-1))
     elif b.shape[1] > 1:
         _solve2(_GEMM, _TRSM, s.first, s.rptr, s.rows, s.xptr, f.lx, y)
     x = np.empty_like(y)
