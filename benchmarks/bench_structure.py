@@ -26,7 +26,7 @@ from dataclasses import replace  # noqa: E402
 import numpy as np  # noqa: E402
 
 from wingstore.case import Case  # noqa: E402
-from wingstore.solvers._linalg import factorize  # noqa: E402
+from wingstore.solvers._linalg import Precision, factorize  # noqa: E402
 from wingstore.solvers.dynamics import initial_state, step  # noqa: E402
 from wingstore.solvers.newton import LineSearch, NewtonOptions  # noqa: E402
 from wingstore.structure.assembly import assemble_matrix, assemble_vector  # noqa: E402
@@ -157,8 +157,14 @@ def main() -> None:
     # modified Newton, the factorisation carried from step to step and refreshed when an
     # iteration contracts the residual by less than ~3x (NewtonOptions.refresh_ratio), as
     # integrate() does with options.modified: the mean cost of a converged step over a march
-    mod = replace(opts, modified=True)  # refresh_ratio 0.3 (NewtonOptions default)
-    for label, scale in (("2 cm tip amplitude", 1.0), ("1 mm tip amplitude", 0.05)):
+    # (factor_precision SINGLE: a float32 copy of the Cholesky factor for the solves,
+    # the residual in float64)
+    cases = [
+        (f"{amp}, {prec.value}", scale, replace(opts, modified=True, factor_precision=prec))
+        for amp, scale in (("2 cm tip amplitude", 1.0), ("1 mm tip amplitude", 0.05))
+        for prec in (Precision.DOUBLE, Precision.SINGLE)
+    ]  # refresh_ratio 0.3 (NewtonOptions default)
+    for label, scale, mod in cases:
         s = initial_state(prob, 0.0, np.zeros(model.n), scale * w1 * q, mod)
         fac_m, n_fac, n_it, n_steps = None, 0, 0, 50
         t0 = time.perf_counter()
