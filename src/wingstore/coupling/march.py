@@ -289,14 +289,27 @@ def _sparse_effective(
     factorised by plain Cholesky (no Woodbury for a skew part) and its CSR arrays
     are its CSC arrays (no conversion).
     """
+    return _sparse_effective_and_force(system, settings, q_ref, linear_part, tperm)[0]
+
+
+def _sparse_effective_and_force(
+    system: AeroelasticSystem,
+    settings: MarchSettings,
+    q_ref: np.ndarray,
+    linear_part,
+    tperm: np.ndarray | None = None,
+) -> tuple[sp.csc_matrix, np.ndarray]:
+    """:func:`_sparse_effective` and the internal force (n,) at ``q_ref`` (bit for bit
+    that of ``internal_force``), which the tangent's kernel computes anyway."""
     _, af, _, _ = _coefficients(settings, system.dt)
-    _, k_t = system.structure.internal(q_ref)
+    f_int, k_t = system.structure.internal(q_ref)
     data = linear_part.data + (1.0 - af) * k_t.data  # same pattern (csr_from_data)
     pat = system.structure.pattern
     if tperm is not None:
         sym = 0.5 * (data + data[tperm])
-        return sp.csc_matrix((sym, pat.indices, pat.indptr), shape=(pat.n, pat.n), copy=False)
-    return csr_from_data(pat, data).tocsc()
+        k = sp.csc_matrix((sym, pat.indices, pat.indptr), shape=(pat.n, pat.n), copy=False)
+        return k, f_int
+    return csr_from_data(pat, data).tocsc(), f_int
 
 
 def _transpose_map(system: AeroelasticSystem) -> np.ndarray | None:
@@ -317,9 +330,18 @@ def refresh_operator(
 
     The dense aerodynamic correction is kept (:meth:`LowRankSolver.with_sparse`).
     """
-    k_eff = _sparse_effective(system, settings, q_ref, operator.linear_part, operator.tperm)
+    return _refresh(system, settings, operator, q_ref)[0]
+
+
+def _refresh(
+    system: AeroelasticSystem, settings: MarchSettings, operator: Operator, q_ref: np.ndarray
+) -> tuple[Operator, np.ndarray]:
+    """:func:`refresh_operator` and the internal force (n,) at ``q_ref``."""
+    k_eff, f_int = _sparse_effective_and_force(
+        system, settings, q_ref, operator.linear_part, operator.tperm
+    )
     solver = operator.solver.with_sparse(k_eff)
-    return replace(operator, q_ref=q_ref.copy(), solver=solver)
+    return replace(operator, q_ref=q_ref.copy(), solver=solver), f_int
 
 
 def operator_for(
@@ -474,8 +496,10 @@ def step(
     )
     m_scale = float(np.linalg.norm(system.mass @ a0))
 
+    known: list = []  # (q, f_int) of a refresh at the predictor, reused by its residual
+
     def residual(q1, f_wing_red):
-        fi = st.internal_force(q1)
+        fi = known[1] if known and q1 is known[0] else st.internal_force(q1)
         g1 = fi - f_wing_red - system.store_loads(q1)
         # B q1 with B in its own pattern (half the entries of the full one)
         r = operator.linear_compact @ q1 + r_c + (1.0 - af) * (fi - f_wing_red)
@@ -556,7 +580,9 @@ def step(
         subits = 1
         history = state.secant
         if state.updates >= settings.refresh_before:
-            op, refreshed = refresh_operator(system, settings, op, q1), True
+            op, f_pred = _refresh(system, settings, op, q1)
+            refreshed = True
+            known[:] = [q1, f_pred]
             history = None  # pairs of the old matrix
         q1, res, f_w, g1 = newton(q1, None, "coupled", history)
     else:
