@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from wingstore.errors import SolverError
 from wingstore.solvers.cholesky import (
+    CholeskyFactor,
     CholeskySymbolic,
     NotPositiveDefinite,
     Ordering,
@@ -214,7 +215,7 @@ def _cholesky_path(
     e_rr[loc[csc.indices[nz]], loc[cols]] = skew[nz]
     g_t = np.zeros((n, r))
     g_t[r_idx, np.arange(r)] = 1.0
-    y = cholesky_solve(chol, g_t)
+    y = cholesky_solve(CholeskyFactor(sym, chol.lx), g_t)  # float64 values (r may be 1)
     w_lu = sla.lu_factor(np.eye(r) + e_rr @ y[r_idx], check_finite=False)
     if np.any(np.diag(w_lu[0]) == 0.0) or not np.all(np.isfinite(w_lu[0])):
         return None
