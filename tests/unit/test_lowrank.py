@@ -30,7 +30,9 @@ def test_single_precision_sparse_part() -> None:
     against the dense solve is 1e-10 .. 1e-5 (the float32 copy of the sparse factor,
     u_32 = 6e-8; Higham 2002, Thm 10.3), iterative refinement with it and the float64
     residual reaches 1e-12 in 3 iterations (Higham 2002, §12.1), ``with_sparse`` keeps
-    the precision unless told otherwise, and the default stays exact (1e-10)."""
+    the precision (and the float32 ``P``) unless told otherwise, the float32 ``P``
+    product is accumulated in float64, and the default stays exact (1e-10)."""
+    from wingstore.coupling.lowrank import _matvec
     from wingstore.solvers._linalg import Precision
 
     rng = np.random.default_rng(2)
@@ -52,8 +54,17 @@ def test_single_precision_sparse_part() -> None:
         x = x + single.solve(b - dense @ x)
     assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
     k2 = (k + sp.eye(n)).tocsc()
-    assert single.with_sparse(k2).precision is Precision.SINGLE
-    assert single.with_sparse(k2, Precision.DOUBLE).precision is Precision.DOUBLE
+    s2 = single.with_sparse(k2)
+    assert s2.precision is Precision.SINGLE and s2.p32 is single.p32
+    assert single.p32.dtype == np.float32
+    d2 = single.with_sparse(k2, Precision.DOUBLE)
+    assert d2.precision is Precision.DOUBLE and d2.p32 is None
     exact = lowrank_factorize(k, g, z)
-    assert exact.precision is Precision.DOUBLE
+    assert exact.precision is Precision.DOUBLE and exact.p32 is None
+    assert exact.with_sparse(k2, Precision.SINGLE).p32 is not None
+    # the float32 P product accumulates in float64: that of the rounded P to 1e-14
+    w = rng.normal(size=m)
+    pw = _matvec(single.p32, w)
+    ref_pw = single.p32.astype(np.float64) @ w
+    assert np.linalg.norm(pw - ref_pw) <= 1e-14 * np.linalg.norm(ref_pw)
     assert np.linalg.norm(exact.solve(b) - ref) <= 1e-10 * np.linalg.norm(ref)

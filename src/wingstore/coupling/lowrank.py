@@ -17,10 +17,12 @@ second back-substitution on the seed's model (benchmarks/bench_coupled.py).
 
 Precision: ``lowrank_factorize(..., precision=Precision.SINGLE)`` keeps a
 float32 copy of the sparse part's Cholesky factor for the one-vector solves
-(:func:`wingstore.solvers._linalg.factorize`; ``P`` is still formed with the
-float64 values): solves ~25 % cheaper in a time loop, relative error ~1e-7, for
-the frozen operator of a modified-Newton march. The default DOUBLE gives exact
-solves (the static solver's full Newton, the divergence test).
+(:func:`wingstore.solvers._linalg.factorize`) and of ``P`` (``P`` is still
+formed with the float64 values; its product is accumulated in float64): in a
+time loop a back-substitution costs ~0.35 instead of ~0.5 ms and the ``P``
+product ~0.12 instead of ~0.29 ms, relative error ~1e-7, for the frozen
+operator of a modified-Newton march. The default DOUBLE gives exact solves
+(the static solver's full Newton, the divergence test).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
+from numba import njit
 
 from wingstore.solvers._linalg import Factorization, FactorMethod, Precision, factorize
 
@@ -50,6 +53,9 @@ class LowRankSolver:
         ``Z (I - G K^{-1} G^T Z)^{-1}``.
     cap_lu : tuple
         LU of the capacitance ``I - G K^{-1} G^T Z`` (for its determinant's sign).
+    p32 : ndarray (n_wing, n_wing) of float32, or None
+        ``P`` rounded to float32, used by :meth:`solve` when the sparse part is
+        factorised in single precision (:attr:`precision`); None otherwise.
     """
 
     k_factor: Factorization
@@ -58,13 +64,17 @@ class LowRankSolver:
     z: np.ndarray
     p: np.ndarray
     cap_lu: tuple
+    p32: np.ndarray | None = None
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        """``x`` (n,) with ``(K - G^T Z G) x = b``."""
+        """``x`` (n,) with ``(K - G^T Z G) x = b`` (approximately, to ~1e-7, in
+        single :attr:`precision`)."""
         x = np.asarray(self.k_factor.solve(b), float).reshape(-1)
         if self.z.size == 0:
             return x
-        corr = self.gt @ (self.p @ (self.g @ x))
+        gx = np.asarray(self.g @ x, float)
+        pgx = self.p @ gx if self.p32 is None else _matvec(self.p32, gx)
+        corr = self.gt @ pgx
         return x + np.asarray(self.k_factor.solve(corr), float).reshape(-1)
 
     def solve_sparse(self, b: np.ndarray) -> np.ndarray:
@@ -88,7 +98,12 @@ class LowRankSolver:
         """
         prec = self.k_factor.precision if precision is None else precision
         fac = factorize(k, like=self.k_factor, precision=prec)
-        return LowRankSolver(fac, self.g, self.gt, self.z, self.p, self.cap_lu)
+        p32 = self.p32
+        if fac.precision is not Precision.SINGLE:
+            p32 = None
+        elif p32 is None and self.z.size:
+            p32 = self.p.astype(np.float32)
+        return LowRankSolver(fac, self.g, self.gt, self.z, self.p, self.cap_lu, p32)
 
 
 def lowrank_factorize(
@@ -105,9 +120,10 @@ def lowrank_factorize(
     g : sparse (n_wing, n)
     z : ndarray (n_wing, n_wing), may be empty (0, 0) for a plain sparse solve
     precision : Precision
-        Of the sparse part's one-vector solves (SINGLE: a preconditioner, see
-        the module docstring); ``P`` is formed with the float64 values either
-        way (its ``n_wing > 1`` right-hand sides are solved by BLAS in float64).
+        Of the sparse part's one-vector solves and of the ``P`` product (SINGLE,
+        when the sparse part takes the Cholesky path: a preconditioner, see the
+        module docstring); ``P`` is formed with the float64 values either way
+        (its ``n_wing > 1`` right-hand sides are solved by BLAS in float64).
     """
     fac = factorize(k, precision=precision)
     if fac.method is FactorMethod.SUPERLU_SYMMETRIC:
@@ -121,5 +137,24 @@ def lowrank_factorize(
     del y
     cap_lu = sla.lu_factor(cap, check_finite=False)
     # P = Z cap^{-1}  <=>  cap^T P^T = Z^T
-    p = sla.lu_solve(cap_lu, np.ascontiguousarray(z.T), trans=1, check_finite=False).T
-    return LowRankSolver(fac, g, gt, z, np.ascontiguousarray(p), cap_lu)
+    p = np.ascontiguousarray(
+        sla.lu_solve(cap_lu, np.ascontiguousarray(z.T), trans=1, check_finite=False).T
+    )
+    p32 = p.astype(np.float32) if fac.precision is Precision.SINGLE else None
+    return LowRankSolver(fac, g, gt, z, p, cap_lu, p32)
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``a @ x`` (m,) for a C-contiguous float32 ``a`` (m, k) and a float64 ``x``
+    (k,), accumulated in float64 (each entry widened as loaded: half the memory
+    traffic of the float64 product, no float32 copy of ``x``)."""
+    m, k = a.shape
+    out = np.empty(m, np.float64)
+    for i in range(m):
+        row = a[i]
+        t = 0.0
+        for j in range(k):
+            t += row[j] * x[j]
+        out[i] = t
+    return out
