@@ -19,8 +19,9 @@ Precision: ``lowrank_factorize(..., precision=Precision.SINGLE)`` keeps a
 float32 copy of the sparse part's Cholesky factor for the one-vector solves
 (:func:`wingstore.solvers._linalg.factorize`) and of ``P`` (``P`` is still
 formed with the float64 values; its product is accumulated in float64): in a
-time loop a back-substitution costs ~0.35 instead of ~0.5 ms and the ``P``
-product ~0.12 instead of ~0.29 ms, relative error ~1e-7, for the frozen
+time loop a back-substitution costs ~0.40 instead of ~0.75 ms and the ``P``
+product ~0.12 instead of ~0.29 ms (a frozen-operator solve ~0.53 instead of
+~0.8-1.1 ms in benchmarks/bench_coupled.py), relative error ~1e-7, for the frozen
 operator of a modified-Newton march. The default DOUBLE gives exact solves
 (the static solver's full Newton, the divergence test).
 """

@@ -277,9 +277,10 @@ def factorize(
         (plain, symmetric part + skew Woodbury, and the sparse part of a
         ``sparse + LowRank`` matrix when it takes one) keep a float32 copy of
         the factor, which their one-vector solves read (float64 accumulation
-        and vectors; ~0.6 instead of ~0.8 ms a solve in a time loop at
-        n = 4267, relative error ~1e-7): only for a preconditioner, e.g. the
-        frozen factorisation of modified Newton, whose residuals are float64.
+        and vectors; ~0.40 instead of ~0.75 ms a solve in a time loop at
+        n = 4267, 0.21 instead of 0.32 ms isolated, relative error ~1e-7):
+        only for a preconditioner, e.g. the frozen factorisation of modified
+        Newton, whose residuals are float64.
         Several right-hand sides are solved with the float64 values. The
         SuperLU and dense paths ignore it (their
         :attr:`Factorization.precision` is DOUBLE). Default DOUBLE: exact

@@ -31,7 +31,7 @@ On the structural effective matrix of the default case (n = 4267, 218 k
 entries): analysis ~9 ms, factorisation ~4.5 ms (66 M flops), solve ~0.32 ms
 (~0.75 ms when the factor has been evicted from the caches), against 25-29 ms
 and 0.46 ms for SuperLU (benchmarks/bench_cholesky.py, one thread); the
-single-precision solve ~0.28 ms (~0.6 ms evicted).
+single-precision solve ~0.21 ms (~0.40 ms evicted, :func:`_solve1_blocked`).
 
 Sources (algorithms read, no code copied):
 

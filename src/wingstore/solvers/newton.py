@@ -110,7 +110,7 @@ class NewtonOptions:
     factor_precision : Precision
         Precision of the Jacobian factorisations' solves
         (:func:`~wingstore.solvers._linalg.factorize`). SINGLE (sparse Cholesky
-        paths only) makes each solve ~25 % cheaper in a time loop but
+        paths only) makes each solve ~1/3 cheaper (~1/2 in a time loop) but
         approximate (relative error ~1e-7 on the structural matrix): the
         residual stays float64, so the converged answer meets the same
         tolerance, at the cost of about one more iteration where a float64
