@@ -54,6 +54,7 @@ from wingstore.aero.uvlm import step as uvlm_step
 from wingstore.coupling.lowrank import LowRankSolver, lowrank_factorize
 from wingstore.coupling.system import AeroelasticSystem
 from wingstore.errors import SolverError
+from wingstore.solvers._linalg import Precision
 from wingstore.solvers.anderson import Anderson
 from wingstore.solvers.dynamics import Stepper, StepperConfig, stepper_parameters
 from wingstore.structure.assembly import csr_from_data
@@ -130,6 +131,13 @@ class MarchSettings:
         alone is used). Measured on the seed's model: the same number of
         corrections and the same accuracy as applying it always, with half the
         back-substitutions [-].
+    factor_precision : Precision
+        Precision of the frozen operator's solves (SINGLE: a float32 copy of the
+        sparse Cholesky factor and of the Woodbury term, float64 accumulation;
+        the residual stays float64, so the converged step meets the same
+        tolerance: on the seed's model the tip history differs from DOUBLE by
+        2.7e-8 relative over 200 steps, with the same numbers of updates, and a
+        solve costs 0.4 instead of 0.75 ms in the loop).
     anderson_depth : int
         Number of previous updates that Anderson acceleration (Walker & Ni
         2011, SIAM J. Numer. Anal. 49(4), "AA(m)") mixes into each modified-Newton
@@ -149,6 +157,7 @@ class MarchSettings:
     refresh_before: int = 4
     increment_tol: float = 1e-10
     anderson_depth: int = 3
+    factor_precision: Precision = Precision.SINGLE
     aero_refresh_ratio: float = 0.5
 
 
@@ -376,7 +385,7 @@ def build_operator(
     else:
         z = np.zeros((0, 0))
     atol = system.structure.force_roundoff()
-    solver = lowrank_factorize(k_eff, system.g, z)
+    solver = lowrank_factorize(k_eff, system.g, z, precision=settings.factor_precision)
     gamma_jac = None
     if settings.coupling is Coupling.MONOLITHIC:
         # d Gamma / d uz (n_rings, n_wing) at a fixed wake, the plate velocity following

@@ -5,7 +5,13 @@ They never see elements: the structure is given by callables
 docs/solvers.md.
 """
 
-from wingstore.solvers._linalg import Factorization, LowRank, SparsePlusLowRank, factorize
+from wingstore.solvers._linalg import (
+    Factorization,
+    LowRank,
+    Precision,
+    SparsePlusLowRank,
+    factorize,
+)
 from wingstore.solvers.arclength import ArcConstraint, ArcLengthOptions, solve_arclength
 from wingstore.solvers.damping import (
     rayleigh_coefficients,
@@ -71,6 +77,7 @@ __all__ = [
     "amplification_matrix",
     "default_shift",
     "factorize",
+    "Precision",
     "initial_state",
     "integrate",
     "newton_solve",
