@@ -155,7 +155,8 @@ def main() -> None:
     )
 
     # modified Newton, the factorisation carried from step to step and refreshed when an
-    # iteration contracts the residual by less than ~3x (NewtonOptions.refresh_ratio), as
+    # iteration contracts the residual by less than ~3x (NewtonOptions.refresh_ratio) and at
+    # the predictor of a step after one that needed >= 4 updates (refresh_before), as
     # integrate() does with options.modified: the mean cost of a converged step over a march
     # (factor_precision SINGLE: a float32 copy of the Cholesky factor for the solves,
     # the residual in float64)
@@ -166,13 +167,14 @@ def main() -> None:
     ]  # refresh_ratio 0.3 (NewtonOptions default)
     for label, scale, mod in cases:
         s = initial_state(prob, 0.0, np.zeros(model.n), scale * w1 * q, mod)
-        fac_m, n_fac, n_it, n_steps = None, 0, 0, 50
+        fac_m, n_fac, n_it, n_steps, stale = None, 0, 0, 50, False
         t0 = time.perf_counter()
         for _ in range(n_steps):
-            s, info = step(prob, s, dt, options=mod, factorization=fac_m)
+            s, info = step(prob, s, dt, options=mod, factorization=fac_m, refactor=stale)
             n_fac += info.factorization is not fac_m
             n_it += info.iterations
             fac_m = info.factorization
+            stale = info.iterations >= mod.refresh_before
         t_m = (time.perf_counter() - t0) / n_steps
         _line(
             f"one Newmark step, modified Newton, {label}",

@@ -409,6 +409,7 @@ def step(
     stepper: StepperConfig | AlphaParameters = StepperConfig(),
     options: NewtonOptions = DYNAMIC_NEWTON,
     factorization: Factorization | None = None,
+    refactor: bool = False,
 ) -> tuple[State, StepInfo]:
     """Advance one implicit time step with Newton iterations.
 
@@ -426,6 +427,10 @@ def step(
     factorization : Factorization, optional
         Tangent factorisation to reuse when ``options.modified`` is set (from
         the previous :class:`StepInfo`).
+    refactor : bool
+        Factorise the tangent at the predictor anyway (reusing the symbolic
+        analysis of ``factorization``): :func:`integrate` asks for it when the
+        previous step needed ``options.refresh_before`` updates or more.
 
     Returns
     -------
@@ -493,7 +498,7 @@ def step(
         return r, jac, ref
 
     pred = taylor_predictor(state, dt)
-    q1, info = _iterate(fun, pred.q, options, factorization)
+    q1, info = _iterate(fun, pred.q, options, factorization, refactor)
     if not info.converged:
         raise SolverError(
             f"time step t = {state.t:.6g} -> {t1:.6g} s (dt = {dt:.3e}) failed after "
@@ -567,10 +572,11 @@ def integrate(
     iters = np.empty(n_steps, dtype=np.int64)
     res = np.empty(n_steps)
     ts[0], qs[0], vs[0], as_[0] = state0.t, state0.q, state0.v, state0.a
-    s, fac = state0, None
+    s, fac, stale = state0, None, False
     for k in range(n_steps):
-        s, info = step(problem, s, dt, stepper, options, fac)
+        s, info = step(problem, s, dt, stepper, options, fac, refactor=stale)
         fac = info.factorization
+        stale = options.modified and 0 < options.refresh_before <= info.iterations
         ts[k + 1], qs[k + 1], vs[k + 1], as_[k + 1] = s.t, s.q, s.v, s.a
         iters[k], res[k] = info.iterations, info.residual_norm
     return Trajectory(t=ts, q=qs, v=vs, a=as_, iterations=iters, residual_norms=res)

@@ -117,6 +117,13 @@ class NewtonOptions:
         solve would be exact (a linear problem then takes 2 iterations instead
         of 1). Meant for ``modified`` Newton on nonlinear problems, whose frozen
         Jacobian is already off by more than that. Default DOUBLE.
+    refresh_before : int
+        With ``modified``, in a sequence of solves (the steps of
+        :func:`~wingstore.solvers.dynamics.integrate`): refactorise at the start of a
+        solve, before its first update, when the previous solve needed at least
+        this many updates (its Jacobian has gone stale); 0 never does. On the
+        seed's model at 2 cm tip amplitude, 4 gives 2.8 instead of 4.5
+        iterations a Newmark step (benchmarks/bench_structure.py).
     """
 
     rtol: float = 1e-9
@@ -133,6 +140,7 @@ class NewtonOptions:
     modified: bool = False
     refresh_ratio: float = 0.3
     factor_precision: Precision = Precision.DOUBLE
+    refresh_before: int = 4
 
 
 @dataclass(frozen=True)
@@ -260,14 +268,18 @@ def _iterate(
     x0: np.ndarray,
     opts: NewtonOptions,
     factorization: Factorization | None = None,
+    refactor: bool = False,
 ) -> tuple[np.ndarray, NewtonInfo]:
-    """Newton iteration; never raises for non-convergence (see ``info``)."""
+    """Newton iteration; never raises for non-convergence (see ``info``).
+
+    ``refactor``: factorise at the first update even when ``factorization`` is given
+    (whose symbolic analysis is then reused)."""
     x = np.array(x0, dtype=float, copy=True)
     r, jac, ref = fun(x)
     res = [float(np.linalg.norm(r))]
     incs: list[float] = []
     etas: list[float] = []
-    fac = factorization
+    fac = None if refactor else factorization
     msg = "maximum number of iterations reached"
     converged = False
 
