@@ -5,7 +5,7 @@ System: ~700 nodes x 6 DOF (the seed's model size, 649 shells), stiffness with
 the sparsity of a quad-shell mesh (9-node stencil x 6x6 blocks), lumped mass.
 Targets (seed: 1000 steps at dt = 1 ms should take well under a minute):
 
-* sparse LU of the effective tangent: < 50 ms
+* sparse factorisation (Cholesky) of the effective tangent: < 50 ms
 * linear Newmark step, full Newton (factorise each step): < 60 ms
 * linear Newmark step reusing the factorisation: < 5 ms
 * 20 lowest modes (shift-invert Lanczos): < 2 s
@@ -68,7 +68,7 @@ def main() -> None:
     dt = 1e-3
     keff = (4.0 / dt**2) * m + k
     t_lu = _best(lambda: factorize(keff), 5)
-    print(f"sparse LU of the effective tangent:    {1e3 * t_lu:8.2f} ms  (target < 50 ms)")
+    print(f"sparse factorisation of the tangent:   {1e3 * t_lu:8.2f} ms  (target < 50 ms)")
 
     prob = DynamicProblem(mass=m, internal=lambda q: (k @ q, k), damping=1e-4 * k)
     rng = np.random.default_rng(1)
