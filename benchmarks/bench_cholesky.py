@@ -21,36 +21,18 @@ Run: ``.venv/bin/python benchmarks/bench_cholesky.py`` (one thread).
 from __future__ import annotations
 
 import os
+import time
 
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+import _common  # noqa: F401  (one thread: first, before numba and BLAS load)
+import numpy as np
+import scipy.sparse.linalg as spla
+from _common import best as _best
+from _common import deformed_effective_matrix
 
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-import scipy.sparse.linalg as spla  # noqa: E402
-
-from wingstore.case import Case  # noqa: E402
-from wingstore.solvers._linalg import factorize  # noqa: E402
-from wingstore.solvers.cholesky import Ordering, Precision, analyse, factor, solve  # noqa: E402
-from wingstore.structure.model import (  # noqa: E402
-    build_structure,
-    dynamic_problem,
-    natural_modes,
-)
-
-
-def _best(fn, repeat: int = 15, number: int = 3) -> float:
-    fn()
-    best = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        best = min(best, (time.perf_counter() - t) / number)
-    return best
+from wingstore.case import Case
+from wingstore.solvers._linalg import factorize
+from wingstore.solvers.cholesky import Ordering, Precision, analyse, factor, solve
+from wingstore.structure.model import build_structure
 
 
 def _interleaved(solve_fn, other, repeat: int = 30) -> float:
@@ -114,13 +96,7 @@ def _cholesky_figures(a, b, b_many, ordering: Ordering, in_loop):
 
 def main() -> None:
     model = build_structure(Case())
-    phi = natural_modes(model, 1).shapes[:, 0]
-    q = phi * 0.02 / np.abs(model.expand(phi)[model.wing_nodes, 2]).max()
-    prob = dynamic_problem(model)
-    dt = 1e-3
-    _, k = model.internal(q)
-    a = (model.mass * (4 / dt**2) + prob.damping * (2 / dt) + k).tocsc()
-    a.sort_indices()
+    a, q = deformed_effective_matrix(model)
     n = a.shape[0]
     b = np.random.default_rng(0).standard_normal(n)
     b_many = np.random.default_rng(1).standard_normal((n, 64))

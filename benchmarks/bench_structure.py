@@ -14,38 +14,23 @@ one thread (``NUMBA_NUM_THREADS=1``) before it is imported; the first calls
 from __future__ import annotations
 
 import os
+import time
+from dataclasses import replace
 
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+import _common  # noqa: F401  (one thread: first, before numba and BLAS load)
+import numpy as np
+from _common import best as _best
 
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from wingstore.case import Case  # noqa: E402
-from wingstore.solvers._linalg import Precision, factorize  # noqa: E402
-from wingstore.solvers.dynamics import initial_state, step  # noqa: E402
-from wingstore.solvers.newton import LineSearch, NewtonOptions  # noqa: E402
-from wingstore.structure.assembly import assemble_matrix, assemble_vector  # noqa: E402
-from wingstore.structure.model import (  # noqa: E402
+from wingstore.case import Case
+from wingstore.solvers._linalg import Precision, factorize
+from wingstore.solvers.dynamics import initial_state, step
+from wingstore.solvers.newton import LineSearch, NewtonOptions
+from wingstore.structure.assembly import assemble_matrix, assemble_vector
+from wingstore.structure.model import (
     build_structure,
     dynamic_problem,
     natural_modes,
 )
-
-
-def _best(fn, repeat: int = 7, number: int = 3) -> float:
-    fn()
-    best = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        best = min(best, (time.perf_counter() - t) / number)
-    return best
 
 
 def _line(name: str, value: float, target: float, unit: str = "ms") -> None:
