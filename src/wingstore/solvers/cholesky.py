@@ -1093,7 +1093,9 @@ def _analyse(
 # BLAS/LAPACK (the Fortran routines scipy ships, scipy.linalg.cython_blas/cython_lapack)
 # are called from numba through ctypes function pointers passed as arguments (so that the
 # compiled code can be cached: no address is baked into it). All pointer arguments are
-# ``void *``; the supernodal blocks are column-major (n_rows, n_cols) in ``lx``.
+# ``void *``; the supernodal blocks are column-major (n_rows, n_cols) in ``lx``. Fortran
+# takes every scalar by reference: the wrappers ``_gemm``, ``_trsm`` and ``_potrf`` store
+# them in small work arrays (``_blas_work``) and make the call, one line per call site.
 
 _V = ctypes.c_void_p
 _GEMM = ctypes.CFUNCTYPE(None, *([_V] * 13))(
@@ -1105,6 +1107,102 @@ _TRSM = ctypes.CFUNCTYPE(None, *([_V] * 11))(
 _POTRF = ctypes.CFUNCTYPE(None, *([_V] * 5))(
     get_cython_function_address("scipy.linalg.cython_lapack", "dpotrf")
 )
+
+# Fortran character arguments (their codes, stored in the ``ch`` work array by the wrappers)
+_N = ord("N")
+_T = ord("T")
+_L = ord("L")
+_R = ord("R")
+
+
+@njit(cache=True, inline="always")
+def _max_rows(rptr: np.ndarray) -> int:
+    """Largest number of rows of a supernode (at least 1): the size of work buffers."""
+    maxr = 1
+    for s in range(rptr.size - 1):
+        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    return maxr
+
+
+@njit(cache=True)
+def _blas_work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Work arrays through which the wrappers pass BLAS's scalar arguments by
+    reference: ``ch`` (characters), ``iv`` (integers), ``dv`` (doubles)."""
+    return np.zeros(4, np.uint8), np.zeros(8, np.int32), np.zeros(2, np.float64)
+
+
+@njit(cache=True, inline="always")
+def _gemm(fn, transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, ch, iv, dv) -> None:
+    """``C := alpha op(A) op(B) + beta C`` by BLAS ``dgemm`` (``fn``), ``op(A)`` (m, k),
+    ``op(B)`` (k, n), ``C`` (m, n), column-major with leading dimensions ``lda``,
+    ``ldb``, ``ldc``; ``transa``/``transb`` are ``_N`` or ``_T``."""
+    ch[0] = transa
+    ch[1] = transb
+    iv[0] = m
+    iv[1] = n
+    iv[2] = k
+    iv[3] = lda
+    iv[4] = ldb
+    iv[5] = ldc
+    dv[0] = alpha
+    dv[1] = beta
+    fn(
+        ch[0:].ctypes,
+        ch[1:].ctypes,
+        iv[0:].ctypes,
+        iv[1:].ctypes,
+        iv[2:].ctypes,
+        dv[0:].ctypes,
+        a.ctypes,
+        iv[3:].ctypes,
+        b.ctypes,
+        iv[4:].ctypes,
+        dv[1:].ctypes,
+        c.ctypes,
+        iv[5:].ctypes,
+    )
+
+
+@njit(cache=True, inline="always")
+def _trsm(fn, side, uplo, transa, diag, m, n, alpha, a, lda, b, ldb, ch, iv, dv) -> None:
+    """``B := alpha op(A)^{-1} B`` (``side`` ``_L``) or ``alpha B op(A)^{-1}`` (``_R``) by
+    BLAS ``dtrsm`` (``fn``), ``A`` triangular (``uplo``, ``diag`` ``_N``: not unit),
+    ``B`` (m, n), column-major with leading dimensions ``lda``, ``ldb``."""
+    ch[0] = side
+    ch[1] = uplo
+    ch[2] = transa
+    ch[3] = diag
+    iv[0] = m
+    iv[1] = n
+    iv[2] = lda
+    iv[3] = ldb
+    dv[0] = alpha
+    fn(
+        ch[0:].ctypes,
+        ch[1:].ctypes,
+        ch[2:].ctypes,
+        ch[3:].ctypes,
+        iv[0:].ctypes,
+        iv[1:].ctypes,
+        dv[0:].ctypes,
+        a.ctypes,
+        iv[2:].ctypes,
+        b.ctypes,
+        iv[3:].ctypes,
+    )
+
+
+@njit(cache=True, inline="always")
+def _potrf(fn, uplo, n, a, lda, ch, iv) -> int:
+    """Cholesky factor of the (n, n) leading block of ``a`` (column-major, leading
+    dimension ``lda``, triangle ``uplo``) in place by LAPACK ``dpotrf`` (``fn``);
+    returns its ``info`` (0 on success)."""
+    ch[0] = uplo
+    iv[0] = n
+    iv[1] = lda
+    iv[2] = 0
+    fn(ch[0:].ctypes, iv[0:].ctypes, a.ctypes, iv[1:].ctypes, iv[2:].ctypes)
+    return iv[2]
 
 
 @njit(cache=True)
@@ -1138,16 +1236,12 @@ def _factor(
     head = np.full(nsup, -1, np.int64)  # descendants waiting to update supernode s
     link = np.full(nsup, -1, np.int64)
     nextp = np.zeros(nsup, np.int64)  # next row (offset in the supernode's rows) to use
-    maxr = 1
-    for s in range(nsup):
-        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    maxr = _max_rows(rptr)
     cbuf = np.empty(maxr * maxr, np.float64)
     relr = np.empty(maxr, np.int64)
     rs = np.empty(maxr + 1, np.int64)
     re_ = np.empty(maxr + 1, np.int64)
-    ch = np.array([ord("N"), ord("T"), ord("L"), ord("R")], np.uint8)
-    iv = np.zeros(8, np.int32)  # BLAS integer arguments
-    dv = np.array([1.0, 0.0])  # alpha / beta values
+    ch, iv, dv = _blas_work()
     for s in range(nsup):
         f = first[s]
         l = first[s + 1]
@@ -1174,26 +1268,8 @@ def _factor(
             mm = md - p0
             kk = p1 - p0
             # C (mm, kk), column-major = X Y^T, X = L_d[p0:, :], Y = L_d[p0:p1, :]
-            iv[0] = mm
-            iv[1] = kk
-            iv[2] = nd
-            iv[3] = md
             xa = lx[xptr[d] + p0 :]
-            gemm(
-                ch[0:].ctypes,
-                ch[1:].ctypes,
-                iv[0:].ctypes,
-                iv[1:].ctypes,
-                iv[2:].ctypes,
-                dv[0:].ctypes,
-                xa.ctypes,
-                iv[3:].ctypes,
-                xa.ctypes,
-                iv[3:].ctypes,
-                dv[1:].ctypes,
-                cbuf.ctypes,
-                iv[0:].ctypes,
-            )
+            _gemm(gemm, _N, _T, mm, kk, nd, 1.0, xa, md, xa, md, 0.0, cbuf, mm, ch, iv, dv)
             for i in range(mm):
                 relr[i] = relpos[rows[rd0 + p0 + i]]
             # runs of consecutive target rows: contiguous (vectorised) subtractions
@@ -1231,30 +1307,12 @@ def _factor(
             v = lx[x0 + j * m + j]
             if not (v > 0.0):
                 return lx, s
-        iv[0] = ns
-        iv[1] = m
-        iv[2] = 0
         blk = lx[x0:]
-        potrf(ch[2:].ctypes, iv[0:].ctypes, blk.ctypes, iv[1:].ctypes, iv[2:].ctypes)
-        if iv[2] != 0:
+        if _potrf(potrf, _L, ns, blk, m, ch, iv) != 0:  # L11 L11^T = A11
             return lx, s
-        # L21 := A21 L11^{-T}: (m - ns, ns), leading dimension m
-        if m > ns:
-            iv[3] = m - ns
+        if m > ns:  # L21 := A21 L11^{-T}: (m - ns, ns), leading dimension m
             off = lx[x0 + ns :]
-            trsm(
-                ch[3:].ctypes,
-                ch[2:].ctypes,
-                ch[1:].ctypes,
-                ch[0:].ctypes,
-                iv[3:].ctypes,
-                iv[0:].ctypes,
-                dv[0:].ctypes,
-                blk.ctypes,
-                iv[1:].ctypes,
-                off.ctypes,
-                iv[1:].ctypes,
-            )
+            _trsm(trsm, _R, _L, _T, _N, m - ns, ns, 1.0, blk, m, off, m, ch, iv, dv)
             t = col_super[rows[r0 + ns]]
             nextp[s] = ns
             link[s] = head[t]
@@ -1328,6 +1386,18 @@ def cholesky(
 # --------------------------------------------------------------------------- solve
 
 
+@njit(cache=True, inline="always")
+def _supernode(
+    first: np.ndarray, rptr: np.ndarray, xptr: np.ndarray, lx: np.ndarray, s: int
+) -> tuple[int, int, int, int, np.ndarray]:
+    """Supernode ``s``: its first column ``f``, its number of columns ``ns``, the offset
+    ``r0`` of its rows in ``rows``, their number ``m``, and its dense block ``(m, ns)``
+    column-major (a view of ``lx``)."""
+    f = first[s]
+    r0 = rptr[s]
+    return f, first[s + 1] - f, r0, rptr[s + 1] - r0, lx[xptr[s] : xptr[s + 1]]
+
+
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def _solve1(
     first: np.ndarray,
@@ -1343,17 +1413,11 @@ def _solve1(
     :func:`_solve1_blocked`. The inner loops run over views indexed from 0 (no
     negative-index wraparound test, so that LLVM vectorises them)."""
     nsup = first.size - 1
-    maxr = 1
-    for s in range(nsup):
-        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    maxr = _max_rows(rptr)
     w = np.empty(maxr, np.float64)
     for s in range(nsup):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         r = m - ns
-        blk = lx[xptr[s] : xptr[s + 1]]
         ys = y[f : f + ns]
         for j in range(ns):
             col = blk[j * m : j * m + ns]
@@ -1384,12 +1448,8 @@ def _solve1(
             for i in range(r):
                 y[rw[i]] -= wv[i]
     for s in range(nsup - 1, -1, -1):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         r = m - ns
-        blk = lx[xptr[s] : xptr[s + 1]]
         ys = y[f : f + ns]
         wv = w[:r]
         rw = rows[r0 + ns : r0 + m]
@@ -1453,16 +1513,10 @@ def _solve1_blocked(
     rounding (and so the float64 default's bits) it does not reproduce.
     """
     nsup = first.size - 1
-    maxr = 1
-    for s in range(nsup):
-        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    maxr = _max_rows(rptr)
     z = np.empty(maxr, np.float64)
     for s in range(nsup):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
-        blk = lx[xptr[s] : xptr[s + 1]]
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         for i in range(ns):
             z[i] = y[f + i]
         for i in range(ns, m):
@@ -1503,11 +1557,7 @@ def _solve1_blocked(
         for i in range(ns, m):
             y[rows[r0 + i]] += z[i]
     for s in range(nsup - 1, -1, -1):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
-        blk = lx[xptr[s] : xptr[s + 1]]
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         for i in range(ns):
             z[i] = y[f + i]
         for i in range(ns, m):
@@ -1573,70 +1623,25 @@ def _solve2(
     for BLAS (``dtrsm`` on the right, ``dgemm``)."""
     nsup = first.size - 1
     nr = y.shape[1]
-    maxr = 1
-    for s in range(nsup):
-        maxr = max(maxr, rptr[s + 1] - rptr[s])
+    maxr = _max_rows(rptr)
     wbuf = np.empty(maxr * nr, np.float64)
     yf = y.reshape(-1)
-    ch = np.array([ord("N"), ord("T"), ord("L"), ord("R")], np.uint8)
-    iv = np.zeros(8, np.int32)
-    dv = np.array([1.0, 0.0, -1.0])
-    iv[0] = nr
+    ch, iv, dv = _blas_work()
     for s in range(nsup):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
-        iv[1] = ns
-        iv[2] = m
-        iv[3] = m - ns
-        blk = lx[xptr[s] :]
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         ys = yf[f * nr :]
         # Y_s^T := Y_s^T L11^{-T}
-        trsm(
-            ch[3:].ctypes,
-            ch[2:].ctypes,
-            ch[1:].ctypes,
-            ch[0:].ctypes,
-            iv[0:].ctypes,
-            iv[1:].ctypes,
-            dv[0:].ctypes,
-            blk.ctypes,
-            iv[2:].ctypes,
-            ys.ctypes,
-            iv[0:].ctypes,
-        )
+        _trsm(trsm, _R, _L, _T, _N, nr, ns, 1.0, blk, m, ys, nr, ch, iv, dv)
         if m > ns:
             # W^T (k, m - ns) = Y_s^T L21^T
-            l21 = lx[xptr[s] + ns :]
-            gemm(
-                ch[0:].ctypes,
-                ch[1:].ctypes,
-                iv[0:].ctypes,
-                iv[3:].ctypes,
-                iv[1:].ctypes,
-                dv[0:].ctypes,
-                ys.ctypes,
-                iv[0:].ctypes,
-                l21.ctypes,
-                iv[2:].ctypes,
-                dv[1:].ctypes,
-                wbuf.ctypes,
-                iv[0:].ctypes,
-            )
+            l21 = blk[ns:]
+            _gemm(gemm, _N, _T, nr, m - ns, ns, 1.0, ys, nr, l21, m, 0.0, wbuf, nr, ch, iv, dv)
             for i in range(m - ns):
                 yi = y[rows[r0 + ns + i]]
                 for q in range(nr):
                     yi[q] -= wbuf[i * nr + q]
     for s in range(nsup - 1, -1, -1):
-        f = first[s]
-        ns = first[s + 1] - f
-        r0 = rptr[s]
-        m = rptr[s + 1] - r0
-        iv[1] = ns
-        iv[2] = m
-        iv[3] = m - ns
-        blk = lx[xptr[s] :]
+        f, ns, r0, m, blk = _supernode(first, rptr, xptr, lx, s)
         ys = yf[f * nr :]
         if m > ns:
             for i in range(m - ns):
@@ -1644,36 +1649,10 @@ def _solve2(
                 for q in range(nr):
                     wbuf[i * nr + q] = yi[q]
             # Y_s^T -= G^T L21, G^T (k, m - ns) the gathered rows
-            l21 = lx[xptr[s] + ns :]
-            gemm(
-                ch[0:].ctypes,
-                ch[0:].ctypes,
-                iv[0:].ctypes,
-                iv[1:].ctypes,
-                iv[3:].ctypes,
-                dv[2:].ctypes,
-                wbuf.ctypes,
-                iv[0:].ctypes,
-                l21.ctypes,
-                iv[2:].ctypes,
-                dv[0:].ctypes,
-                ys.ctypes,
-                iv[0:].ctypes,
-            )
+            l21 = blk[ns:]
+            _gemm(gemm, _N, _N, nr, ns, m - ns, -1.0, wbuf, nr, l21, m, 1.0, ys, nr, ch, iv, dv)
         # Y_s^T := Y_s^T L11^{-1}
-        trsm(
-            ch[3:].ctypes,
-            ch[2:].ctypes,
-            ch[0:].ctypes,
-            ch[0:].ctypes,
-            iv[0:].ctypes,
-            iv[1:].ctypes,
-            dv[0:].ctypes,
-            blk.ctypes,
-            iv[2:].ctypes,
-            ys.ctypes,
-            iv[0:].ctypes,
-        )
+        _trsm(trsm, _R, _L, _N, _N, nr, ns, 1.0, blk, m, ys, nr, ch, iv, dv)
 
 
 def solve(f: CholeskyFactor, b: np.ndarray) -> np.ndarray:
