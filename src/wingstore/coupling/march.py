@@ -288,28 +288,18 @@ def _sparse_effective(
     q_ref: np.ndarray,
     linear_part,
     tperm: np.ndarray | None = None,
-) -> sp.csc_matrix:
-    """The sparse part of the operator at ``q_ref``, CSC.
+) -> tuple[sp.csc_matrix, np.ndarray]:
+    """The sparse part of the operator at ``q_ref`` (CSC), and the internal force (n,)
+    there (bit for bit that of ``internal_force``), which the tangent's kernel
+    computes anyway.
 
     With ``tperm`` (the transpose permutation of the structure's pattern,
-    :func:`_transpose_map`) it is symmetrised, ``(B + B^T) / 2``: the only skew
-    entries are the store's slender-body damping coupling (2 entries, 1e-8 of the
-    largest), which the Newton residual keeps exactly, and a symmetric matrix is
-    factorised by plain Cholesky (no Woodbury for a skew part) and its CSR arrays
+    :func:`_transpose_map`) the matrix is symmetrised, ``(B + B^T) / 2``: the only
+    skew entries are the store's slender-body damping coupling (2 entries, 1e-8 of
+    the largest), which the Newton residual keeps exactly, and a symmetric matrix
+    is factorised by plain Cholesky (no Woodbury for a skew part) and its CSR arrays
     are its CSC arrays (no conversion).
     """
-    return _sparse_effective_and_force(system, settings, q_ref, linear_part, tperm)[0]
-
-
-def _sparse_effective_and_force(
-    system: AeroelasticSystem,
-    settings: MarchSettings,
-    q_ref: np.ndarray,
-    linear_part,
-    tperm: np.ndarray | None = None,
-) -> tuple[sp.csc_matrix, np.ndarray]:
-    """:func:`_sparse_effective` and the internal force (n,) at ``q_ref`` (bit for bit
-    that of ``internal_force``), which the tangent's kernel computes anyway."""
     _, af, _, _ = _coefficients(settings, system.dt)
     f_int, k_t = system.structure.internal(q_ref)
     data = linear_part.data + (1.0 - af) * k_t.data  # same pattern (csr_from_data)
@@ -346,9 +336,7 @@ def _refresh(
     system: AeroelasticSystem, settings: MarchSettings, operator: Operator, q_ref: np.ndarray
 ) -> tuple[Operator, np.ndarray]:
     """:func:`refresh_operator` and the internal force (n,) at ``q_ref``."""
-    k_eff, f_int = _sparse_effective_and_force(
-        system, settings, q_ref, operator.linear_part, operator.tperm
-    )
+    k_eff, f_int = _sparse_effective(system, settings, q_ref, operator.linear_part, operator.tperm)
     solver = operator.solver.with_sparse(k_eff)
     return replace(operator, q_ref=q_ref.copy(), solver=solver), f_int
 
@@ -376,7 +364,7 @@ def build_operator(
     c_v = gamma / (beta * system.dt)
     linear, linear_compact = _linear_part(system, settings)
     tperm = _transpose_map(system) if settings.coupling is Coupling.MONOLITHIC else None
-    k_eff = _sparse_effective(system, settings, q_ref, linear, tperm)
+    k_eff, _ = _sparse_effective(system, settings, q_ref, linear, tperm)
     jac = None
     if settings.coupling is Coupling.MONOLITHIC:
         z_q, z_v = system.wing_jacobian_blocks(_force_jacobian(system))
@@ -542,13 +530,13 @@ def step(
     def newton(q: np.ndarray, f_w_fixed: np.ndarray | None, label: str, history=None):
         """Modified Newton on the step residual with Anderson mixing, the aero load
         recomputed at each iterate (monolithic) or frozen at ``f_w_fixed`` (a partitioned
-        structural solve). Returns the solution, its relative residual, its wing load and
-        its ``g``."""
-        nonlocal op, refreshed, newton_total, secant, stale_updates
+        structural solve). Returns the solution, its relative residual, its wing load,
+        its ``g`` and the Anderson history it ended with."""
+        nonlocal op, refreshed, newton_total, stale_updates
         r_first = None
         r_prev = np.inf
         res = np.inf
-        hist = secant = Anderson(settings.anderson_depth, history)
+        hist = Anderson(settings.anderson_depth, history)
         for it in range(settings.max_newton + 1):
             f_w = wing_load_at(q) if f_w_fixed is None else f_w_fixed
             r, g1, ref = residual(q, f_w)
@@ -563,7 +551,7 @@ def step(
                 fail(f"{label} Newton did not converge (relative residual {res:.3e})")
             if it > 0 and it % settings.refresh_after == 0:
                 op, refreshed = refresh_operator(system, settings, op, q), True
-                hist = secant = Anderson(settings.anderson_depth)  # pairs of the old matrix
+                hist = Anderson(settings.anderson_depth)  # pairs of the old matrix
                 stale_updates = 0
             # the aerodynamic (Woodbury) part of the operator for the first correction,
             # which removes the predictor's aerodynamic error, and whenever the last
@@ -581,9 +569,9 @@ def step(
                 f_w = wing_load_at(q) if f_w_fixed is None else f_w_fixed
                 _, g1, _ = residual(q, f_w)
                 break
-        return q, res, f_w, g1
+        return q, res, f_w, g1, hist
 
-    secant: Anderson | None = None
+    carried = np.zeros((2, 0, 0))  # the Anderson pairs handed to the next step
     stale_updates = 0  # updates with the current frozen matrix (for refresh_before)
     if settings.coupling is Coupling.MONOLITHIC:
         subits = 1
@@ -593,7 +581,8 @@ def step(
             refreshed = True
             known[:] = [q1, f_pred]
             history = None  # pairs of the old matrix
-        q1, res, f_w, g1 = newton(q1, None, "coupled", history)
+        q1, res, f_w, g1, hist = newton(q1, None, "coupled", history)
+        carried = hist.history
     else:
         omega = 1.0
         r_prev = None
@@ -604,7 +593,7 @@ def step(
             v1, _ = kin(q1)
             _, f_w = aero_load(system, state.aero, q1, v1, alpha1, wake_w)
             # structural solve with the aerodynamic load of the predicted plate frozen
-            qs, res, _, _ = newton(q1.copy(), f_w, "structural")
+            qs, res, _, _, _ = newton(q1.copy(), f_w, "structural")
             d = system.g @ (qs - q1)
             scale = max(float(np.linalg.norm(system.g @ qs)), 1e-12)
             change = float(np.linalg.norm(d)) / scale
@@ -644,11 +633,6 @@ def step(
     diss = state.dissipated + 0.5 * float(dq @ (system.struct_damping @ (v0 + v1)))
     if not (np.all(np.isfinite(q1)) and np.isfinite(work)):
         fail("non-finite state")
-    carried = (
-        secant.history
-        if secant is not None and settings.coupling is Coupling.MONOLITHIC
-        else np.zeros((2, 0, 0))
-    )
     new = CoupledState(
         state.n + 1,
         t1,
