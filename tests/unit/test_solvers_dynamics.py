@@ -200,3 +200,49 @@ def test_time_step_newton_is_quadratic_with_full_jacobian():
 
     assert order(full) >= 1.8
     assert order(partial) < 1.2
+
+
+def _duffing_chain(n=4, k3=2e4):
+    """Fixed-free spring chain with cubic springs ``f = k d + k3 d^3`` per spring (SDOF
+    Duffing oscillators in series): a hardening tangent that changes along the motion."""
+    k = 50.0
+
+    def internal(q):
+        d = np.diff(np.concatenate([[0.0], q]))
+        t = k * d + k3 * d**3
+        dt = k + 3 * k3 * d**2
+        f = t.copy()
+        f[:-1] -= t[1:]
+        main = dt.copy()
+        main[:-1] += dt[1:]
+        kt = sp.diags([-dt[1:], main, -dt[1:]], [-1, 0, 1]).tocsr()
+        return f, kt
+
+    return DynamicProblem(mass=sp.identity(n, format="csr"), internal=internal)
+
+
+def test_refresh_before_refactorises_at_the_predictor_after_a_slow_step():
+    """Modified Newton in a march (``integrate``) on a hardening Duffing chain at large
+    amplitude: the tangent frozen at an earlier state goes stale, so a step needs many
+    chord iterations (linear rate, Kelley 1995 ch. 5). With ``refresh_before`` the step
+    after one that needed that many updates refactorises at its predictor (``step(...,
+    refactor=True)``), which restores Newton's quadratic rate there. Checked: both
+    marches agree to the Newton tolerance (1e-8 of the amplitude), the refreshing one
+    takes fewer iterations in total than the frozen one (refresh_before = 0, never;
+    refresh_ratio = 1, no refresh within a step), and a step with ``refactor`` returns a
+    new factorisation."""
+    prob = _duffing_chain()
+    s0 = initial_state(prob, 0.0, np.zeros(4), np.array([0.0, 0.0, 0.0, 3.0]))
+    cfg = StepperConfig(Stepper.NEWMARK)
+    base = replace(DYNAMIC_NEWTON, rtol=1e-11, modified=True, refresh_ratio=1.0, max_iter=200)
+    frozen = integrate(prob, s0, 0.01, 60, cfg, replace(base, refresh_before=0))
+    fresh = integrate(prob, s0, 0.01, 60, cfg, replace(base, refresh_before=3))
+    amp = np.abs(frozen.q).max()
+    assert amp > 0.05  # large amplitude: the cubic term dominates the tangent
+    np.testing.assert_allclose(fresh.q, frozen.q, rtol=0, atol=1e-8 * amp)
+    assert fresh.iterations.sum() < 0.8 * frozen.iterations.sum()
+    s1, info = step(prob, s0, 0.01, cfg, base)
+    _, again = step(prob, s1, 0.01, cfg, base, info.factorization, refactor=True)
+    _, reused = step(prob, s1, 0.01, cfg, base, info.factorization)
+    assert again.factorization is not info.factorization
+    assert reused.factorization is info.factorization

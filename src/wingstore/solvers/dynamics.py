@@ -158,8 +158,8 @@ def _same_pattern(a: Matrix, b: Matrix) -> bool:
 def _effective(problem: DynamicProblem, k_t: Matrix, c_m: float, c_c: float, c_k: float) -> Matrix:
     """``c_m M + c_c C + c_k K_t``: one sum of data arrays when the three are CSR
     matrices sharing one pattern (a :class:`~wingstore.structure.model.StructureModel`
-    stores its mass, damping and tangents in its assembly pattern), 0.5 against
-    2.8 ms for three sparse additions on the seed's model."""
+    stores its mass, damping and tangents in its assembly pattern), 0.3 against
+    4 ms for three sparse additions on the seed's model."""
     m, c = problem.mass, problem.damping
     if _same_pattern(m, k_t) and (c is None or _same_pattern(c, k_t)):
         data = c_m * m.data + c_k * k_t.data
