@@ -4,7 +4,7 @@ Reference paths, computed inside the tests:
 
 * COROTATIONAL shells: ``tests/unit/_corot_reference.py``, a frozen copy of the EICR
   tangent before the speed-up (full frame second derivatives, dense products, full
-  symmetrisation) on the dense reference core ``shell_core.core_element``;
+  symmetrisation) on the dense reference core ``_corot_reference.core_element``;
 * LINEAR / VON_KARMAN shells: the dense core ``core_element`` in the initial element
   frame, ``f = Q^T f_l``, ``K = Q^T K_l Q`` (module docstring of ``shell``);
 * beams: the complex-step Hessian of the frozen complex gradient
@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tests.unit._corot_reference import core_element
 from wingstore.structure.shell import (
     isotropic_section,
     section_matrix,
@@ -28,7 +29,6 @@ from wingstore.structure.shell import (
     shell_forces_tangent,
     shell_precompute,
 )
-from wingstore.structure.shell_core import core_element
 from wingstore.structure.theory import Theory
 
 SEC = isotropic_section(3.3e9, 0.35, 1.47e-3)

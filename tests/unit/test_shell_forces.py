@@ -160,9 +160,9 @@ def test_precomputed_core_matches_reference_core(nonlinear: bool) -> None:
     membrane + drilling, von Karman).  Tolerance: 1e-13 relative (round-off of the
     different operation order).
     """
+    from tests.unit._corot_reference import core_element
     from wingstore.structure.shell import section_matrix
     from wingstore.structure.shell_core import (
-        core_element,
         core_force,
         core_linear_tangent,
         core_precompute,

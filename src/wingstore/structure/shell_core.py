@@ -79,155 +79,6 @@ def _mitc4_shear_tying(xy: np.ndarray) -> np.ndarray:
     return Bt
 
 
-@njit(cache=True, error_model="numpy")
-def core_element(
-    xy: np.ndarray, y: np.ndarray, C: np.ndarray, nonlinear: bool
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """Internal force, tangent and strain energy of the flat core element.
-
-    Parameters
-    ----------
-    xy : (4, 2) array [m]
-        Nodal coordinates in the element's flat frame (counter-clockwise).
-    y : (24,) array [m, rad]
-        Local nodal freedoms ``(u, v, w, theta_x, theta_y, theta_z)`` per node.
-    C : (9, 9) array
-        Section matrix (module docstring), units N/m, N, N m.
-    nonlinear : bool
-        Include the von Karman membrane strain.
-
-    Returns
-    -------
-    f : (24,) array [N, N m]
-        ``dV/dy``.
-    K : (24, 24) array
-        ``d2V/dy2`` (symmetric).
-    V : float [J]
-        Strain energy.
-    """
-    f = np.zeros(24)
-    K = np.zeros((24, 24))
-    V = 0.0
-    Bt = _mitc4_shear_tying(xy)
-    dN = np.empty((2, 4))
-    dNx = np.empty((2, 4))
-    Bg = np.zeros((9, 24))
-    e = np.empty(9)
-    s = np.empty(9)
-    CB = np.empty((9, 24))
-    for g in range(4):
-        xi = GP * XI_N[g]
-        eta = GP * ETA_N[g]
-        _shape_derivs(xi, eta, dN)
-        N = bilinear_shape(xi, eta)
-        j00 = 0.0
-        j01 = 0.0
-        j10 = 0.0
-        j11 = 0.0
-        for i in range(4):
-            j00 += dN[0, i] * xy[i, 0]
-            j01 += dN[0, i] * xy[i, 1]
-            j10 += dN[1, i] * xy[i, 0]
-            j11 += dN[1, i] * xy[i, 1]
-        det = j00 * j11 - j01 * j10
-        i00 = j11 / det
-        i01 = -j01 / det
-        i10 = -j10 / det
-        i11 = j00 / det
-        for i in range(4):
-            dNx[0, i] = i00 * dN[0, i] + i01 * dN[1, i]
-            dNx[1, i] = i10 * dN[0, i] + i11 * dN[1, i]
-        Bg[:, :] = 0.0
-        wx = 0.0
-        wy = 0.0
-        for i in range(4):
-            b = 6 * i
-            nx = dNx[0, i]
-            ny = dNx[1, i]
-            Bg[0, b] = nx
-            Bg[1, b + 1] = ny
-            Bg[2, b] = ny
-            Bg[2, b + 1] = nx
-            Bg[3, b + 4] = nx
-            Bg[4, b + 3] = -ny
-            Bg[5, b + 4] = ny
-            Bg[5, b + 3] = -nx
-            Bg[8, b + 5] = N[i]
-            Bg[8, b + 1] = -0.5 * nx
-            Bg[8, b] = 0.5 * ny
-            wx += nx * y[b + 2]
-            wy += ny * y[b + 2]
-        # MITC4: covariant shear interpolated from tying points, to Cartesian by J^{-1}
-        cxi0 = 0.5 * (1.0 - eta)
-        cxi1 = 0.5 * (1.0 + eta)
-        ceta0 = 0.5 * (1.0 - xi)
-        ceta1 = 0.5 * (1.0 + xi)
-        for i in range(4):
-            for k in range(3):
-                col = 6 * i + 2 + k
-                gx = cxi0 * Bt[0, 3 * i + k] + cxi1 * Bt[1, 3 * i + k]
-                ge = ceta0 * Bt[2, 3 * i + k] + ceta1 * Bt[3, 3 * i + k]
-                Bg[6, col] = i00 * gx + i01 * ge
-                Bg[7, col] = i10 * gx + i11 * ge
-        for r in range(9):
-            acc = 0.0
-            for c in range(24):
-                acc += Bg[r, c] * y[c]
-            e[r] = acc
-        if nonlinear:
-            e[0] += 0.5 * wx * wx
-            e[1] += 0.5 * wy * wy
-            e[2] += wx * wy
-            for i in range(4):
-                col = 6 * i + 2
-                Bg[0, col] += wx * dNx[0, i]
-                Bg[1, col] += wy * dNx[1, i]
-                Bg[2, col] += wx * dNx[1, i] + wy * dNx[0, i]
-        wdet = det  # Gauss weight 1
-        en = 0.0
-        for r in range(9):
-            acc = 0.0
-            for c in range(9):
-                acc += C[r, c] * e[c]
-            s[r] = acc * wdet
-            en += e[r] * acc
-        V += 0.5 * en * wdet
-        for c in range(24):
-            acc = 0.0
-            for r in range(9):
-                acc += Bg[r, c] * s[r]
-            f[c] += acc
-        CB[:, :] = 0.0
-        for r in range(9):
-            for k in range(9):
-                crk = C[r, k] * wdet
-                if crk != 0.0:
-                    for c in range(24):
-                        CB[r, c] += crk * Bg[k, c]
-        for a in range(24):
-            for r in range(9):
-                bra = Bg[r, a]
-                if bra != 0.0:
-                    for c in range(a, 24):
-                        K[a, c] += bra * CB[r, c]
-        if nonlinear:
-            nxx = s[0]
-            nyy = s[1]
-            nxy = s[2]
-            for i in range(4):
-                for j in range(i, 4):
-                    kij = dNx[0, i] * (nxx * dNx[0, j] + nxy * dNx[1, j]) + dNx[1, i] * (
-                        nxy * dNx[0, j] + nyy * dNx[1, j]
-                    )
-                    K[6 * i + 2, 6 * j + 2] += kij
-                    if j != i:
-                        K[6 * j + 2, 6 * i + 2] += kij
-    for a in range(24):
-        for c in range(a + 1, 24):
-            K[c, a] = K[a, c]
-    return f, K, V
-
-
 # --------------------------------------------------------------------------------------
 # precomputed, allocation-free core (used by the element drivers)
 # --------------------------------------------------------------------------------------
@@ -255,7 +106,7 @@ def core_precompute(xy: np.ndarray, dNx: np.ndarray, wdet: np.ndarray, Bs: np.nd
         Gauss weight (1) times the Jacobian determinant.
     Bs : (4, 2, 12) array, out
         MITC4 Cartesian transverse-shear rows over ``(w, theta_x, theta_y)`` per node
-        (Dvorkin & Bathe 1984), the same as in :func:`core_element`.
+        (Dvorkin & Bathe 1984).
     """
     Bt = _mitc4_shear_tying(xy)
     dN = np.empty((2, 4))
@@ -306,7 +157,7 @@ def core_force(
 ) -> float:
     """Force and energy of the flat core element from precomputed data (no tangent).
 
-    Same element as :func:`core_element` (membrane, drilling, MITC4, optional von
+    The element of the module docstring (membrane, drilling, MITC4, optional von
     Karman strain) with the strain-displacement products written out sparsely.
 
     Parameters
@@ -455,7 +306,8 @@ def core_tangent(
     """Tangent ``d2V/dy2`` (24, 24) of the flat core element, in place (``K`` out).
 
     ``sg`` are the resultants from :func:`core_force` at the same ``y``; ``Bg (9, 24)``
-    and ``CB (9, 24)`` are work arrays.  Same algorithm as :func:`core_element`.
+    and ``CB (9, 24)`` are work arrays.  (A dense reference written independently,
+    ``core_element`` in tests/unit/_corot_reference.py, checks it.)
     """
     for a in range(24):
         for c in range(24):
